@@ -1,0 +1,170 @@
+//! Dead reckoning: integrate the kinematic models over a time series of inputs.
+//!
+//! Classical fourth-order Runge–Kutta on each interval between two samples,
+//! with the inputs interpolated linearly inside the interval (the stage at the
+//! midpoint sees the mean of the two samples). For inputs that are constant
+//! over the interval the global error is O(Δt⁴); for sampled inputs it is
+//! bounded by the O(Δt²) of the linear interpolation.
+
+use super::{ideal_rates, slip_rates, Geometry, Pose, Rates, Result, SlipInputs};
+
+/// One sample of the inputs at time `t_s` (s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InputSample {
+    /// Time (s).
+    pub t_s: f64,
+    /// V, γ, γ̇, α, β at that time.
+    pub inputs: SlipInputs,
+}
+
+/// Which of the paper's models to integrate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlipMode {
+    /// Eq. (1), (3), (5): the inputs' α and β are used.
+    WithSlip,
+    /// Eq. (2), (4), (6): α and β ignored — what odometry believes.
+    Ideal,
+}
+
+fn rates(geometry: &Geometry, mode: SlipMode, pose: &Pose, u: &SlipInputs) -> Result<Rates> {
+    match mode {
+        SlipMode::WithSlip => slip_rates(geometry, pose, u),
+        SlipMode::Ideal => ideal_rates(geometry, pose, u),
+    }
+}
+
+fn lerp(a: &SlipInputs, b: &SlipInputs, s: f64) -> SlipInputs {
+    let l = |x: f64, y: f64| x + (y - x) * s;
+    SlipInputs {
+        v_mps: l(a.v_mps, b.v_mps),
+        gamma_rad: l(a.gamma_rad, b.gamma_rad),
+        gamma_rate_radps: l(a.gamma_rate_radps, b.gamma_rate_radps),
+        alpha_rad: l(a.alpha_rad, b.alpha_rad),
+        beta_rad: l(a.beta_rad, b.beta_rad),
+    }
+}
+
+fn advance(p: &Pose, k: &Rates, h: f64) -> Pose {
+    Pose::new(
+        p.x_m + h * k.x_mps,
+        p.y_m + h * k.y_mps,
+        p.theta_rad + h * k.theta_radps,
+    )
+}
+
+/// One RK4 step of length `h` (s) from `pose`, inputs `u0` at its start and `u1` at its end.
+pub fn rk4_step(
+    geometry: &Geometry,
+    mode: SlipMode,
+    pose: &Pose,
+    u0: &SlipInputs,
+    u1: &SlipInputs,
+    h: f64,
+) -> Result<Pose> {
+    let um = lerp(u0, u1, 0.5);
+    let k1 = rates(geometry, mode, pose, u0)?;
+    let k2 = rates(geometry, mode, &advance(pose, &k1, h / 2.0), &um)?;
+    let k3 = rates(geometry, mode, &advance(pose, &k2, h / 2.0), &um)?;
+    let k4 = rates(geometry, mode, &advance(pose, &k3, h), u1)?;
+    Ok(Pose::new(
+        pose.x_m + h / 6.0 * (k1.x_mps + 2.0 * k2.x_mps + 2.0 * k3.x_mps + k4.x_mps),
+        pose.y_m + h / 6.0 * (k1.y_mps + 2.0 * k2.y_mps + 2.0 * k3.y_mps + k4.y_mps),
+        pose.theta_rad
+            + h / 6.0 * (k1.theta_radps + 2.0 * k2.theta_radps + 2.0 * k3.theta_radps + k4.theta_radps),
+    ))
+}
+
+/// Integrates `samples` from `start`; returns one pose per sample, the first
+/// being `start`. Errors with the failing sample's index where the model is
+/// singular.
+pub fn dead_reckon(
+    geometry: &Geometry,
+    mode: SlipMode,
+    start: Pose,
+    samples: &[InputSample],
+) -> std::result::Result<Vec<Pose>, (usize, super::KinematicsError)> {
+    let mut out = Vec::with_capacity(samples.len());
+    let mut pose = start;
+    out.push(pose);
+    for (i, w) in samples.windows(2).enumerate() {
+        let h = w[1].t_s - w[0].t_s;
+        pose = rk4_step(geometry, mode, &pose, &w[0].inputs, &w[1].inputs, h).map_err(|e| (i, e))?;
+        out.push(pose);
+    }
+    if samples.is_empty() {
+        out.clear();
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::{ideal_radius, steering_for_radius};
+    use proptest::prelude::*;
+
+    fn constant_series(u: SlipInputs, duration_s: f64, dt_s: f64) -> Vec<InputSample> {
+        let n = (duration_s / dt_s).round() as usize;
+        (0..=n)
+            .map(|i| InputSample { t_s: i as f64 * dt_s, inputs: u })
+            .collect()
+    }
+
+    /// Eq. (2), (4), (6) at constant γ trace a circle of the ideal radius
+    /// around the ICC. Over one lap at 200 steps per lap RK4's error is ~1e-10,
+    /// so the bound of 1e-6 relative is met with a wide margin and would
+    /// fail for a wrong yaw rate or heading.
+    #[test]
+    fn ideal_models_close_a_circle_of_the_ideal_radius() {
+        for geom in [
+            Geometry::ackermann(2.0).unwrap(),
+            Geometry::articulated(1.0, 1.0).unwrap(),
+            Geometry::articulated(1.5, 0.7).unwrap(),
+            Geometry::explicit(2.0).unwrap(),
+        ] {
+            let radius = 3.0;
+            let gamma = steering_for_radius(&geom, radius).unwrap();
+            let v = 1.0;
+            let lap_s = 2.0 * std::f64::consts::PI * radius / v;
+            let n = 200;
+            let u = SlipInputs { v_mps: v, gamma_rad: gamma, ..Default::default() };
+            let samples = constant_series(u, lap_s, lap_s / n as f64);
+            // Start at (0, −R) heading so that the rear point's velocity is +x.
+            let heading0 = if matches!(geom, Geometry::Explicit { .. }) { gamma } else { 0.0 };
+            let path = dead_reckon(&geom, SlipMode::Ideal, Pose::new(0.0, -radius, heading0), &samples).unwrap();
+            let end = path.last().unwrap();
+            for p in &path {
+                let r = p.x_m.hypot(p.y_m);
+                assert!((r - radius).abs() <= 1e-6 * radius, "{}: radius {r}", geom.name());
+            }
+            assert!(end.distance_m(&path[0]) <= 1e-6 * radius, "{}: lap does not close", geom.name());
+            assert!((ideal_radius(&geom, gamma).unwrap() - radius).abs() < 1e-12);
+        }
+    }
+
+    proptest! {
+        /// The rates are the derivatives of the integrated path: a central
+        /// difference of the RK4 path at h = 1e-3 s matches the rates to O(h²)
+        /// ≈ 1e-6 relative to the speed; 1e-5 leaves margin for the inputs' range.
+        #[test]
+        fn rates_agree_with_finite_differences(
+            v in 0.5f64..5.0, g in -0.6f64..0.6, gd in -0.3f64..0.3,
+            a in -0.1f64..0.1, b in -0.1f64..0.1, th in -3.0f64..3.0,
+        ) {
+            let h = 1e-3;
+            for geom in [Geometry::ackermann(2.0).unwrap(), Geometry::articulated(1.1, 0.9).unwrap(), Geometry::explicit(2.0).unwrap()] {
+                for mode in [SlipMode::WithSlip, SlipMode::Ideal] {
+                    let at = |t: f64| SlipInputs { v_mps: v, gamma_rad: g + gd * t, gamma_rate_radps: gd, alpha_rad: a, beta_rad: b };
+                    let p0 = Pose::new(0.3, 0.1, th);
+                    let fwd = rk4_step(&geom, mode, &p0, &at(0.0), &at(h), h).unwrap();
+                    let back = rk4_step(&geom, mode, &p0, &at(0.0), &at(-h), -h).unwrap();
+                    let r = rates(&geom, mode, &p0, &at(0.0)).unwrap();
+                    let tol = 1e-5 * (1.0 + v);
+                    prop_assert!(((fwd.x_m - back.x_m) / (2.0 * h) - r.x_mps).abs() < tol);
+                    prop_assert!(((fwd.y_m - back.y_m) / (2.0 * h) - r.y_mps).abs() < tol);
+                    prop_assert!(((fwd.theta_rad - back.theta_rad) / (2.0 * h) - r.theta_radps).abs() < tol);
+                }
+            }
+        }
+    }
+}

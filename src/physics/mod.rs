@@ -1,0 +1,15 @@
+//! Rigid-body physics in which the slip angles emerge — no PER here.
+//!
+//! rapier2d-f64 integrates the vehicle bodies (and the RS hinge joint); cosim
+//! supplies the wheel forces: a lateral tyre model ([`tyre`]) on the μ of the
+//! terrain patch under each wheel ([`terrain`]), a drive force from the speed
+//! controller ([`driver`]), combined through a friction ellipse.
+
+pub mod driver;
+pub mod sensors;
+pub mod terrain;
+pub mod tyre;
+pub mod vehicle;
+pub mod world;
+
+pub use world::{Diverged, Sample, Simulation, StepSettings, WheelSample};
