@@ -16,8 +16,14 @@
 
 #![warn(missing_docs)]
 
+pub mod analysis;
+pub mod cli;
 pub mod kinematics;
+pub mod paper;
 pub mod physics;
+pub mod report;
+pub mod scenario;
+pub mod simulate;
 
 /// The one precision of cosim: trajectory errors of millimetres over
 /// hundreds of metres need f64.

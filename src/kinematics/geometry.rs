@@ -6,6 +6,7 @@ use super::{KinematicsError, Result};
 
 /// A steering geometry with its lengths, as the paper's bicycle models see it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Geometry {
     /// Ackermann steering (AS, Fig. 1): fixed rear axle, steered front axle.
     Ackermann {
@@ -96,6 +97,7 @@ impl Geometry {
 
 /// The kind of a steering geometry, as named on the command line and in files.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(deny_unknown_fields)]
 #[serde(rename_all = "lowercase")]
 pub enum GeometryKind {
     /// Ackermann steering (AS).

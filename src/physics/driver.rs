@@ -6,6 +6,7 @@ use crate::kinematics::{steering_for_radius, Geometry};
 
 /// How the steering angle γ is commanded.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum SteeringSpec {
     /// The ideal γ of the paper's models for this radius (m; positive turns
     /// left, counter-clockwise): the paper's open-loop steady turn.
@@ -27,6 +28,7 @@ pub enum SteeringSpec {
 
 /// A path for the follower.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum PathSpec {
     /// A circle, traced counter-clockwise if `ccw`.
     Circle {
@@ -50,6 +52,7 @@ fn yes() -> bool {
 
 /// Target speed of the rear-axle midpoint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum SpeedSpec {
     /// Constant target (m/s; negative reverses).
     Constant(f64),

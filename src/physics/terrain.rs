@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 /// The outline of a patch in its own frame (m).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum PatchShape {
     /// A rectangle centred on the patch origin.
     Rectangle {
@@ -33,6 +34,7 @@ pub enum PatchShape {
 
 /// A named patch of ground with its own friction coefficient.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PatchSpec {
     /// Name, shown in traces and plots (for example "wet concrete").
     pub name: String,

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 /// A lateral-force model. All saturate at D = μ·F_z.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum TyreModel {
     /// Linear with saturation: F = C_α·s clamped to ±μF_z (the linear bicycle
     /// model's tyre, Gillespie 1992, §6, with a Coulomb limit).

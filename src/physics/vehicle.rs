@@ -16,6 +16,7 @@ pub const GRAVITY_MPS2: f64 = 9.81;
 
 /// Mass properties of one rigid body.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BodySpec {
     /// Mass (kg), > 0.
     pub mass_kg: f64,
@@ -30,6 +31,7 @@ pub struct BodySpec {
 
 /// Which axles the speed controller drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Drive {
     /// Rear axle only (the paper's AS).
     Rear,
@@ -42,6 +44,7 @@ pub enum Drive {
 /// The articulation actuator of an RS vehicle: rapier's force-based joint
 /// motor, a position servo with a torque limit like a steering cylinder.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 #[serde(default)]
 pub struct ArticulationSpec {
     /// Servo stiffness (N·m/rad), default 2e6.
@@ -64,6 +67,7 @@ impl Default for ArticulationSpec {
 
 /// Everything physical about a vehicle, in SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
     /// Steering geometry and lengths (m).
     pub geometry: Geometry,

@@ -114,6 +114,11 @@ impl Simulation {
         world.integration_parameters.dt = settings.dt_s;
         world.integration_parameters.num_solver_iterations = settings.substeps;
         let bodies = spec.spawn(&init, &mut world.bodies, &mut world.impulse_joints);
+        // rapier merges the additional mass properties only at the first step;
+        // do it now so that the readings at t = 0 use the true centre of mass.
+        for h in [bodies.rear, bodies.front] {
+            world.bodies[h].recompute_mass_properties_from_colliders(&world.colliders);
+        }
         let wheels = spec.wheels();
         Self {
             world,

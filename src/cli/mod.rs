@@ -1,0 +1,57 @@
+//! The command line: one file per subcommand, each with `run(args)`.
+
+pub mod check;
+pub mod paper;
+pub mod per;
+pub mod run;
+
+use clap::{Parser, Subcommand};
+
+/// Bad input from the user: exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);
+
+/// cosim: the paper's kinematic slip model against rigid-body physics.
+#[derive(Debug, Parser)]
+#[command(name = "cosim", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Analytic PER of the paper (eq. 7–9) as CSV on stdout.
+    Per(per::Args),
+    /// Regenerate the data and plots behind the paper's Fig. 4–13 and validation/paper.md.
+    Paper(paper::Args),
+    /// Check a scenario file: exit 0, or exit 2 with FILE:LINE:COL: message.
+    Check(check::Args),
+    /// Run a scenario: physics, co-simulation analysis, report.
+    Run(run::Args),
+}
+
+/// Dispatches a parsed command line.
+pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Per(a) => per::run(a),
+        Command::Paper(a) => paper::run(a),
+        Command::Check(a) => check::run(a),
+        Command::Run(a) => run::run(a),
+    }
+}
+
+/// Exit code for an error: 2 for bad input, 1 otherwise.
+pub fn exit_code(err: &anyhow::Error) -> u8 {
+    let bad = err.chain().any(|e| {
+        e.downcast_ref::<BadInput>().is_some() || e.downcast_ref::<crate::scenario::ScenarioError>().is_some()
+    });
+    if bad {
+        2
+    } else {
+        1
+    }
+}

@@ -1,0 +1,112 @@
+//! Atomic result folders: everything is written into a temporary sibling
+//! folder, then renamed into place, so an interrupted or failed run never
+//! leaves half a result over a good one.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+
+/// A result folder being written.
+pub struct StagedDir {
+    staging: PathBuf,
+    target: PathBuf,
+}
+
+impl StagedDir {
+    /// Starts writing `parent/name`. `name` must be a single path component
+    /// (scenario names are checked for that), so nothing lands outside `parent`.
+    pub fn new(parent: &Path, name: &str) -> Result<Self> {
+        anyhow::ensure!(
+            !name.is_empty() && !name.contains(['/', '\\']) && name != "." && name != "..",
+            "output name {name:?} is not a single folder name"
+        );
+        std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+        let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if staging.exists() {
+            std::fs::remove_dir_all(&staging).ok();
+        }
+        std::fs::create_dir_all(&staging).with_context(|| format!("creating {}", staging.display()))?;
+        Ok(Self {
+            staging,
+            target: parent.join(name),
+        })
+    }
+
+    /// Path of a file inside the staging folder.
+    pub fn path(&self, file: &str) -> PathBuf {
+        self.staging.join(file)
+    }
+
+    /// The folder the result will have once committed.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Replaces the target folder with the staged one: the old result is
+    /// moved aside, the new one renamed in, then the old one deleted.
+    pub fn commit(self) -> Result<PathBuf> {
+        let old = self.target.with_file_name(format!(
+            ".{}.old-{}",
+            self.target.file_name().and_then(|n| n.to_str()).unwrap_or("result"),
+            std::process::id()
+        ));
+        let had_old = self.target.exists();
+        if had_old {
+            std::fs::rename(&self.target, &old).with_context(|| format!("moving aside {}", self.target.display()))?;
+        }
+        if let Err(e) = std::fs::rename(&self.staging, &self.target) {
+            if had_old {
+                std::fs::rename(&old, &self.target).ok();
+            }
+            return Err(e).with_context(|| format!("renaming into {}", self.target.display()));
+        }
+        if had_old {
+            std::fs::remove_dir_all(&old).ok();
+        }
+        Ok(self.target.clone())
+    }
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        // Not committed (an error on the way): remove the partial folder.
+        if self.staging.exists() {
+            std::fs::remove_dir_all(&self.staging).ok();
+        }
+    }
+}
+
+/// Writes one file atomically: to a temporary sibling, then renamed.
+pub fn write_file_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+    }
+    let tmp = path.with_file_name(format!(
+        ".{}.partial-{}",
+        path.file_name().and_then(|n| n.to_str()).unwrap_or("file"),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_dropped_stage_leaves_the_old_result() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = StagedDir::new(dir.path(), "run").unwrap();
+        std::fs::write(s.path("a.csv"), "1").unwrap();
+        s.commit().unwrap();
+        let s = StagedDir::new(dir.path(), "run").unwrap();
+        std::fs::write(s.path("a.csv"), "2").unwrap();
+        drop(s); // failed before commit
+        assert_eq!(std::fs::read_to_string(dir.path().join("run/a.csv")).unwrap(), "1");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no partial folder left");
+        assert!(StagedDir::new(dir.path(), "../x").is_err());
+    }
+}

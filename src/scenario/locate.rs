@@ -1,0 +1,171 @@
+//! Where each field of a RON file stands, so that a range error can name its
+//! line and column. serde forgets positions once a value is parsed; this
+//! small scanner walks the text once and records the position of every
+//! `key:` under its full path (`terrain.patches[2].mu`).
+
+use std::collections::HashMap;
+
+/// Line and column, both 1-based.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Position {
+    /// Line (1-based).
+    pub line: usize,
+    /// Column (1-based, in characters).
+    pub col: usize,
+}
+
+enum Frame {
+    Struct { prefix: String, key: Option<String> },
+    List { prefix: String, index: usize },
+}
+
+impl Frame {
+    fn child_prefix(&self) -> String {
+        match self {
+            Frame::Struct { prefix, key: Some(k) } => join(prefix, k),
+            Frame::Struct { prefix, key: None } => prefix.clone(),
+            Frame::List { prefix, index } => format!("{prefix}[{index}]"),
+        }
+    }
+}
+
+fn join(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
+/// Positions of the keys of a RON text, by path.
+pub struct FieldPositions {
+    map: HashMap<String, Position>,
+}
+
+impl FieldPositions {
+    /// Scans `text`. Malformed text yields whatever was found before the fault.
+    pub fn scan(text: &str) -> Self {
+        let chars: Vec<char> = text.chars().collect();
+        let mut map = HashMap::new();
+        let mut stack = vec![Frame::Struct { prefix: String::new(), key: None }];
+        let (mut i, mut line, mut col) = (0usize, 1usize, 1usize);
+        let advance = |i: &mut usize, line: &mut usize, col: &mut usize, chars: &[char]| {
+            if chars[*i] == '\n' {
+                *line += 1;
+                *col = 1;
+            } else {
+                *col += 1;
+            }
+            *i += 1;
+        };
+        while i < chars.len() {
+            let c = chars[i];
+            match c {
+                '/' if chars.get(i + 1) == Some(&'/') => {
+                    while i < chars.len() && chars[i] != '\n' {
+                        advance(&mut i, &mut line, &mut col, &chars);
+                    }
+                }
+                '/' if chars.get(i + 1) == Some(&'*') => {
+                    while i < chars.len() && !(chars[i] == '*' && chars.get(i + 1) == Some(&'/')) {
+                        advance(&mut i, &mut line, &mut col, &chars);
+                    }
+                    for _ in 0..2 {
+                        if i < chars.len() {
+                            advance(&mut i, &mut line, &mut col, &chars);
+                        }
+                    }
+                }
+                '"' => {
+                    advance(&mut i, &mut line, &mut col, &chars);
+                    while i < chars.len() && chars[i] != '"' {
+                        if chars[i] == '\\' && i + 1 < chars.len() {
+                            advance(&mut i, &mut line, &mut col, &chars);
+                        }
+                        advance(&mut i, &mut line, &mut col, &chars);
+                    }
+                    if i < chars.len() {
+                        advance(&mut i, &mut line, &mut col, &chars);
+                    }
+                }
+                '(' | '{' => {
+                    let prefix = stack.last().map(Frame::child_prefix).unwrap_or_default();
+                    if let Some(Frame::List { .. }) = stack.last() {
+                        map.entry(prefix.clone()).or_insert(Position { line, col });
+                    }
+                    stack.push(Frame::Struct { prefix, key: None });
+                    advance(&mut i, &mut line, &mut col, &chars);
+                }
+                '[' => {
+                    let prefix = stack.last().map(Frame::child_prefix).unwrap_or_default();
+                    stack.push(Frame::List { prefix, index: 0 });
+                    advance(&mut i, &mut line, &mut col, &chars);
+                }
+                ')' | '}' | ']' => {
+                    if stack.len() > 1 {
+                        stack.pop();
+                    }
+                    advance(&mut i, &mut line, &mut col, &chars);
+                }
+                ',' => {
+                    match stack.last_mut() {
+                        Some(Frame::List { index, .. }) => *index += 1,
+                        Some(Frame::Struct { key, .. }) => *key = None,
+                        None => {}
+                    }
+                    advance(&mut i, &mut line, &mut col, &chars);
+                }
+                c if c.is_alphabetic() || c == '_' => {
+                    let start = Position { line, col };
+                    let mut word = String::new();
+                    while i < chars.len() && (chars[i].is_alphanumeric() || chars[i] == '_') {
+                        word.push(chars[i]);
+                        advance(&mut i, &mut line, &mut col, &chars);
+                    }
+                    let mut j = i;
+                    while j < chars.len() && chars[j].is_whitespace() {
+                        j += 1;
+                    }
+                    let is_key = chars.get(j) == Some(&':') && chars.get(j + 1) != Some(&':');
+                    if let (true, Some(Frame::Struct { prefix, key })) = (is_key, stack.last_mut()) {
+                        map.entry(join(prefix, &word)).or_insert(start);
+                        *key = Some(word);
+                    }
+                }
+                _ => advance(&mut i, &mut line, &mut col, &chars),
+            }
+        }
+        Self { map }
+    }
+
+    /// Position of `path`, or of its nearest recorded ancestor, or 1:1.
+    pub fn find(&self, path: &str) -> Position {
+        let mut p = path.to_string();
+        loop {
+            if let Some(pos) = self.map.get(&p) {
+                return *pos;
+            }
+            match p.rfind(['.', '[']) {
+                Some(cut) => p.truncate(cut),
+                None => return Position { line: 1, col: 1 },
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_nested_and_listed_fields() {
+        let text = "Scenario(\n  name: \"a:b\", // x: 1\n  terrain: (default_mu: 0.8, patches: [\n    (name: \"g\", mu: 0.4),\n    (name: \"m\", mu: 0.2),\n  ]),\n)\n";
+        let f = FieldPositions::scan(text);
+        assert_eq!(f.find("name"), Position { line: 2, col: 3 });
+        assert_eq!(f.find("terrain.patches[1].mu"), Position { line: 5, col: 17 });
+        assert_eq!(f.find("terrain.patches[0].mu"), Position { line: 4, col: 17 });
+        // A field the file leaves to its default points at its parent.
+        assert_eq!(f.find("terrain.patches[1].angle_deg"), Position { line: 5, col: 5 });
+        assert_eq!(f.find("nothing.here"), Position { line: 1, col: 1 });
+    }
+}
