@@ -11,6 +11,7 @@
 use crate::kinematics::{
     dead_reckon, ideal_radius, per_general, per_k, Geometry, InputSample, KinematicsError, Pose, SlipInputs, SlipMode,
 };
+use crate::physics::sensors::wrap_angle;
 use crate::physics::Sample;
 
 /// One model's path and its distance from the physics path.
@@ -90,18 +91,32 @@ pub struct SteadyState {
 }
 
 /// The measured inputs of the paper's models at each sample.
+///
+/// The sensors wrap α and β to (−π, π]; a vehicle that spins passes ±π, and
+/// interpolating across that jump would turn the velocity the wrong way
+/// round. The slip angles are therefore unwrapped along the trace (each step
+/// taken as the shortest turn), which leaves the models' sines and cosines
+/// unchanged at the samples.
 pub fn measured_inputs(samples: &[Sample]) -> Vec<InputSample> {
+    let mut prev: Option<(f64, f64)> = None;
     samples
         .iter()
-        .map(|s| InputSample {
-            t_s: s.t_s,
-            inputs: SlipInputs {
-                v_mps: s.kin.v_mps,
-                gamma_rad: s.kin.gamma_rad,
-                gamma_rate_radps: s.kin.gamma_rate_radps,
-                alpha_rad: s.kin.alpha_rad,
-                beta_rad: s.kin.beta_rad,
-            },
+        .map(|s| {
+            let (a, b) = match prev {
+                None => (s.kin.alpha_rad, s.kin.beta_rad),
+                Some((pa, pb)) => (pa + wrap_angle(s.kin.alpha_rad - pa), pb + wrap_angle(s.kin.beta_rad - pb)),
+            };
+            prev = Some((a, b));
+            InputSample {
+                t_s: s.t_s,
+                inputs: SlipInputs {
+                    v_mps: s.kin.v_mps,
+                    gamma_rad: s.kin.gamma_rad,
+                    gamma_rate_radps: s.kin.gamma_rate_radps,
+                    alpha_rad: a,
+                    beta_rad: b,
+                },
+            }
         })
         .collect()
 }
