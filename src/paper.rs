@@ -14,7 +14,8 @@ use anyhow::Result;
 use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::slip_process::RandomWalk;
 use crate::kinematics::{
-    dead_reckon, per_k, small_angle_limit, steering_for_radius, InputSample, Pose, SlipInputs, SlipMode,
+    dead_reckon, per_k, small_angle_limit, steering_for_radius, InputSample, Pose, SlipInputs,
+    SlipMode,
 };
 use crate::report::num;
 use crate::report::output::write_file_atomic;
@@ -53,7 +54,13 @@ fn radii() -> Vec<f64> {
     (0..=n).map(|i| a + i as f64 * h).collect()
 }
 
-fn per_at_radius(kind: GeometryKind, length_m: f64, radius_m: f64, ka: f64, kb: f64) -> Option<(f64, f64)> {
+fn per_at_radius(
+    kind: GeometryKind,
+    length_m: f64,
+    radius_m: f64,
+    ka: f64,
+    kb: f64,
+) -> Option<(f64, f64)> {
     let g = kind.with_length(length_m, 1.0).ok()?;
     let gamma = steering_for_radius(&g, radius_m).ok()?;
     Some((gamma, per_k(kind, gamma, ka, kb, 1.0).ok()?))
@@ -110,7 +117,14 @@ pub fn fig_per_vs_radius(kind: GeometryKind) -> Result<Figure> {
                         pts.push((r, per));
                     }
                 }
-                let mut s = Series::new(format!("({}) kα={ka} kβ={kb} L={l} m", ["a", "b", "c", "d", "e"][si]), pts).color(si);
+                let mut s = Series::new(
+                    format!(
+                        "({}) kα={ka} kβ={kb} L={l} m",
+                        ["a", "b", "c", "d", "e"][si]
+                    ),
+                    pts,
+                )
+                .color(si);
                 if li != 1 {
                     s = s.dashed();
                 }
@@ -161,11 +175,21 @@ pub fn fig10() -> Result<Figure> {
             let mut pts = Vec::new();
             for r in radii() {
                 if let Some((g, per)) = per_at_radius(kind, PAPER_LENGTH_M, r, ka, kb) {
-                    rows.push(vec![case.into(), kind.name().into(), num(ka), num(kb), num(r), num(g.to_degrees()), num(per)]);
+                    rows.push(vec![
+                        case.into(),
+                        kind.name().into(),
+                        num(ka),
+                        num(kb),
+                        num(r),
+                        num(g.to_degrees()),
+                        num(per),
+                    ]);
                     pts.push((r, per));
                 }
             }
-            chart.series.push(Series::new(kind.abbreviation(), pts).color(i + 1));
+            chart
+                .series
+                .push(Series::new(kind.abbreviation(), pts).color(i + 1));
         }
         panels.push(chart);
     }
@@ -195,11 +219,14 @@ pub fn fig11() -> Result<Figure> {
                 pts.push((d as f64, per));
             }
         }
-        chart.series.push(Series::new(kind.abbreviation(), pts).color(i + 1));
+        chart
+            .series
+            .push(Series::new(kind.abbreviation(), pts).color(i + 1));
     }
     Ok(Figure {
         stem: "fig11".into(),
-        caption: "Fig. 11: PER against steering angle for the three geometries (r = 1 for RS)".into(),
+        caption: "Fig. 11: PER against steering angle for the three geometries (r = 1 for RS)"
+            .into(),
         csv: csv_text(&["geometry", "steering_deg", "per"], &rows),
         svg: chart.to_svg()?,
     })
@@ -222,7 +249,11 @@ pub struct Lap {
 impl Lap {
     /// Distance between ideal and slip positions at each step (m), Fig. 9/13.
     pub fn error_m(&self) -> Vec<f64> {
-        self.slip_path.iter().zip(&self.ideal_path).map(|(a, b)| a.distance_m(b)).collect()
+        self.slip_path
+            .iter()
+            .zip(&self.ideal_path)
+            .map(|(a, b)| a.distance_m(b))
+            .collect()
     }
 }
 
@@ -242,7 +273,9 @@ pub fn laps(same_angles: bool) -> Vec<Lap> {
     let walk = fig8_walk();
     let lap_s = std::f64::consts::TAU * PAPER_RADIUS_M; // V = 1 m/s
     let dt = lap_s / PAPER_STEPS as f64;
-    let rs = GeometryKind::Articulated.with_length(PAPER_LENGTH_M, 1.0).expect("valid");
+    let rs = GeometryKind::Articulated
+        .with_length(PAPER_LENGTH_M, 1.0)
+        .expect("valid");
     let gamma_rs = steering_for_radius(&rs, PAPER_RADIUS_M).expect("reachable");
     GeometryKind::ALL
         .into_iter()
@@ -250,21 +283,41 @@ pub fn laps(same_angles: bool) -> Vec<Lap> {
             let geom = kind.with_length(PAPER_LENGTH_M, 1.0).expect("valid");
             let gamma = steering_for_radius(&geom, PAPER_RADIUS_M).expect("reachable");
             let slip_gamma = if same_angles { gamma_rs } else { gamma };
-            let slip_rad: Vec<(f64, f64)> = walk.iter().map(|&(ka, kb)| (ka * slip_gamma, kb * slip_gamma)).collect();
+            let slip_rad: Vec<(f64, f64)> = walk
+                .iter()
+                .map(|&(ka, kb)| (ka * slip_gamma, kb * slip_gamma))
+                .collect();
             let samples: Vec<InputSample> = slip_rad
                 .iter()
                 .enumerate()
                 .map(|(i, &(a, b))| InputSample {
                     t_s: i as f64 * dt,
-                    inputs: SlipInputs { v_mps: 1.0, gamma_rad: gamma, gamma_rate_radps: 0.0, alpha_rad: a, beta_rad: b },
+                    inputs: SlipInputs {
+                        v_mps: 1.0,
+                        gamma_rad: gamma,
+                        gamma_rate_radps: 0.0,
+                        alpha_rad: a,
+                        beta_rad: b,
+                    },
                 })
                 .collect();
             // Rear-axle midpoint at (0, −3) moving along +x (ES: θ − γ = 0).
-            let theta0 = if kind == GeometryKind::Explicit { gamma } else { 0.0 };
+            let theta0 = if kind == GeometryKind::Explicit {
+                gamma
+            } else {
+                0.0
+            };
             let start = Pose::new(0.0, -PAPER_RADIUS_M, theta0);
-            let slip_path = dead_reckon(&geom, SlipMode::WithSlip, start, &samples).expect("regular");
+            let slip_path =
+                dead_reckon(&geom, SlipMode::WithSlip, start, &samples).expect("regular");
             let ideal_path = dead_reckon(&geom, SlipMode::Ideal, start, &samples).expect("regular");
-            Lap { kind, gamma_rad: gamma, slip_rad, slip_path, ideal_path }
+            Lap {
+                kind,
+                gamma_rad: gamma,
+                slip_rad,
+                slip_path,
+                ideal_path,
+            }
         })
         .collect()
 }
@@ -286,10 +339,22 @@ fn lap_figures(same_angles: bool) -> Result<(Figure, Figure)> {
         y_label: "error (m)".into(),
         ..Default::default()
     };
-    paths.series.push(Series::new("ideal R = 3 m", laps[0].ideal_path.iter().map(|p| (p.x_m, p.y_m)).collect()).color(0));
+    paths.series.push(
+        Series::new(
+            "ideal R = 3 m",
+            laps[0].ideal_path.iter().map(|p| (p.x_m, p.y_m)).collect(),
+        )
+        .color(0),
+    );
     for (i, lap) in laps.iter().enumerate() {
         let err = lap.error_m();
-        for (n, ((p, q), (a, b))) in lap.slip_path.iter().zip(&lap.ideal_path).zip(&lap.slip_rad).enumerate() {
+        for (n, ((p, q), (a, b))) in lap
+            .slip_path
+            .iter()
+            .zip(&lap.ideal_path)
+            .zip(&lap.slip_rad)
+            .enumerate()
+        {
             rows.push(vec![
                 lap.kind.name().into(),
                 n.to_string(),
@@ -303,12 +368,42 @@ fn lap_figures(same_angles: bool) -> Result<(Figure, Figure)> {
                 num(err[n]),
             ]);
         }
-        paths.series.push(Series::new(lap.kind.abbreviation(), lap.slip_path.iter().map(|p| (p.x_m, p.y_m)).collect()).color(i + 1));
-        errors.series.push(Series::new(lap.kind.abbreviation(), err.iter().enumerate().map(|(n, e)| (n as f64, *e)).collect()).color(i + 1));
+        paths.series.push(
+            Series::new(
+                lap.kind.abbreviation(),
+                lap.slip_path.iter().map(|p| (p.x_m, p.y_m)).collect(),
+            )
+            .color(i + 1),
+        );
+        errors.series.push(
+            Series::new(
+                lap.kind.abbreviation(),
+                err.iter()
+                    .enumerate()
+                    .map(|(n, e)| (n as f64, *e))
+                    .collect(),
+            )
+            .color(i + 1),
+        );
     }
-    let header = ["geometry", "step", "steering_deg", "alpha_deg", "beta_deg", "x_m", "y_m", "ideal_x_m", "ideal_y_m", "error_m"];
+    let header = [
+        "geometry",
+        "step",
+        "steering_deg",
+        "alpha_deg",
+        "beta_deg",
+        "x_m",
+        "y_m",
+        "ideal_x_m",
+        "ideal_y_m",
+        "error_m",
+    ];
     let csv = csv_text(&header, &rows);
-    let what = if same_angles { "the RS slip angles applied to all three" } else { "each vehicle's own k·γ" };
+    let what = if same_angles {
+        "the RS slip angles applied to all three"
+    } else {
+        "each vehicle's own k·γ"
+    };
     Ok((
         Figure {
             stem: format!("fig{path_n:02}"),
@@ -328,14 +423,32 @@ fn lap_figures(same_angles: bool) -> Result<(Figure, Figure)> {
 /// Fig. 8: the random slip percentages.
 pub fn fig8() -> Result<Figure> {
     let walk = fig8_walk();
-    let rows: Vec<Vec<String>> = walk.iter().enumerate().map(|(n, (a, b))| vec![n.to_string(), num(*a), num(*b)]).collect();
+    let rows: Vec<Vec<String>> = walk
+        .iter()
+        .enumerate()
+        .map(|(n, (a, b))| vec![n.to_string(), num(*a), num(*b)])
+        .collect();
     let chart = Chart {
         title: "Fig. 8: random-walk slip percentages".into(),
         x_label: "step".into(),
         y_label: "k (fraction of γ)".into(),
         series: vec![
-            Series::new("kα", walk.iter().enumerate().map(|(n, k)| (n as f64, k.0)).collect()).color(1),
-            Series::new("kβ", walk.iter().enumerate().map(|(n, k)| (n as f64, k.1)).collect()).color(2),
+            Series::new(
+                "kα",
+                walk.iter()
+                    .enumerate()
+                    .map(|(n, k)| (n as f64, k.0))
+                    .collect(),
+            )
+            .color(1),
+            Series::new(
+                "kβ",
+                walk.iter()
+                    .enumerate()
+                    .map(|(n, k)| (n as f64, k.1))
+                    .collect(),
+            )
+            .color(2),
         ],
         ..Default::default()
     };
@@ -385,13 +498,20 @@ fn pct(x: f64) -> String {
 pub fn claims() -> Vec<Claim> {
     let mut out = Vec::new();
     // §5.2 steering angles.
-    let printed = [(GeometryKind::Ackermann, 33.69), (GeometryKind::Articulated, 36.87), (GeometryKind::Explicit, 19.47)];
+    let printed = [
+        (GeometryKind::Ackermann, 33.69),
+        (GeometryKind::Articulated, 36.87),
+        (GeometryKind::Explicit, 19.47),
+    ];
     let mut worst: f64 = 0.0;
     let mut vals = Vec::new();
     for (kind, p) in printed {
-        let g = steering_for_radius(&kind.with_length(PAPER_LENGTH_M, 1.0).expect("valid"), PAPER_RADIUS_M)
-            .expect("reachable")
-            .to_degrees();
+        let g = steering_for_radius(
+            &kind.with_length(PAPER_LENGTH_M, 1.0).expect("valid"),
+            PAPER_RADIUS_M,
+        )
+        .expect("reachable")
+        .to_degrees();
         worst = worst.max((g - p).abs());
         vals.push(format!("{} {:.4}°", kind.abbreviation(), g));
     }
@@ -399,7 +519,11 @@ pub fn claims() -> Vec<Claim> {
         source: "§5.2".into(),
         paper: "R = 3 m, L = 2 m: γ_AS = 33.69°, γ_RS = 36.87°, γ_ES = 19.47°".into(),
         cosim: vals.join(", "),
-        verdict: if worst <= 0.005 { format!("reproduced (largest difference {worst:.4}°, within the printed rounding)") } else { format!("differs by up to {worst:.3}°") },
+        verdict: if worst <= 0.005 {
+            format!("reproduced (largest difference {worst:.4}°, within the printed rounding)")
+        } else {
+            format!("differs by up to {worst:.3}°")
+        },
     });
 
     // §6.1: ES more than 60 % more accurate than AS and RS (Fig. 10).
@@ -460,10 +584,17 @@ pub fn claims() -> Vec<Claim> {
     let mut case3 = 0.0;
     let mut opposite = true;
     for (case, ka, kb) in fig10_cases() {
-        let a = per_at_radius(GeometryKind::Ackermann, PAPER_LENGTH_M, small_r, ka, kb).unwrap().1;
-        let r = per_at_radius(GeometryKind::Articulated, PAPER_LENGTH_M, small_r, ka, kb).unwrap().1;
+        let a = per_at_radius(GeometryKind::Ackermann, PAPER_LENGTH_M, small_r, ka, kb)
+            .unwrap()
+            .1;
+        let r = per_at_radius(GeometryKind::Articulated, PAPER_LENGTH_M, small_r, ka, kb)
+            .unwrap()
+            .1;
         let better = 1.0 - a.abs() / r.abs();
-        lines.push(format!("case {case}: PER_AS {a:.4}, PER_RS {r:.4}, AS better by {}", pct(better)));
+        lines.push(format!(
+            "case {case}: PER_AS {a:.4}, PER_RS {r:.4}, AS better by {}",
+            pct(better)
+        ));
         if case == "III" {
             case3 = better;
         } else if better > 0.0 {
@@ -471,8 +602,12 @@ pub fn claims() -> Vec<Claim> {
         }
     }
     let far = |ka, kb| {
-        let a = per_at_radius(GeometryKind::Ackermann, PAPER_LENGTH_M, 20.0, ka, kb).unwrap().1;
-        let r = per_at_radius(GeometryKind::Articulated, PAPER_LENGTH_M, 20.0, ka, kb).unwrap().1;
+        let a = per_at_radius(GeometryKind::Ackermann, PAPER_LENGTH_M, 20.0, ka, kb)
+            .unwrap()
+            .1;
+        let r = per_at_radius(GeometryKind::Articulated, PAPER_LENGTH_M, 20.0, ka, kb)
+            .unwrap()
+            .1;
         1.0 - a.abs() / r.abs()
     };
     out.push(Claim {
@@ -490,7 +625,10 @@ pub fn claims() -> Vec<Claim> {
     for (same, fig) in [(false, "Fig. 9"), (true, "Fig. 13")] {
         let laps = laps(same);
         let fin: Vec<f64> = laps.iter().map(|l| *l.error_m().last().unwrap()).collect();
-        let mx: Vec<f64> = laps.iter().map(|l| l.error_m().iter().copied().fold(0.0, f64::max)).collect();
+        let mx: Vec<f64> = laps
+            .iter()
+            .map(|l| l.error_m().iter().copied().fold(0.0, f64::max))
+            .collect();
         let gain = |v: &[f64]| 1.0 - v[2] / v[0].max(v[1]).min(v[0]);
         let g_final = 1.0 - fin[2] / fin[0].min(fin[1]);
         let g_max = 1.0 - mx[2] / mx[0].min(mx[1]);
@@ -519,13 +657,21 @@ pub fn claims() -> Vec<Claim> {
         let gamma = steering_for_radius(&g, 2000.0).unwrap();
         let at = per_k(kind, gamma, K_LHD_ALPHA, K_LHD_BETA, 1.0).unwrap();
         worst = worst.max((at - lim).abs());
-        lines.push(format!("{} limit {lim:.5}, PER at R = 2000 m {at:.5}", kind.abbreviation()));
+        lines.push(format!(
+            "{} limit {lim:.5}, PER at R = 2000 m {at:.5}",
+            kind.abbreviation()
+        ));
     }
     out.push(Claim {
         source: "§5.1".into(),
-        paper: "for R ≫ L: PER_AS = PER_RS = 1 − 1/(1 + kα − kβ), PER_ES = 1 − 2/(2 + kα − kβ)".into(),
+        paper: "for R ≫ L: PER_AS = PER_RS = 1 − 1/(1 + kα − kβ), PER_ES = 1 − 2/(2 + kα − kβ)"
+            .into(),
         cosim: format!("kα = 0.6619, kβ = 0.1662: {}", lines.join("; ")),
-        verdict: if worst < 1e-5 { format!("reproduced (largest gap {worst:.1e} at L/R = 1e-3)") } else { format!("differs by {worst:.2e}") },
+        verdict: if worst < 1e-5 {
+            format!("reproduced (largest gap {worst:.1e} at L/R = 1e-3)")
+        } else {
+            format!("differs by {worst:.2e}")
+        },
     });
 
     // §5.1 observations on Fig. 4–6: β hurts more than α; II smaller than I and III.
@@ -578,18 +724,40 @@ fn markdown(figs: &[Figure], claims: &[Claim], rel: &str) -> String {
         md,
         "Gutiérrez, Apostolopoulos & Gordillo, *Numerical comparison of steering geometries for robotic vehicles by modeling positioning error*, Autonomous Robots 23 (2007). Regenerated by `cosim paper`; every number below is computed by `src/kinematics` from eq. (1)–(9).\n"
     );
-    let reproduced = claims.iter().filter(|c| c.verdict.starts_with("reproduced")).count();
-    let _ = writeln!(md, "**Findings:** {reproduced} of {} numeric claims reproduced in full.\n", claims.len());
+    let reproduced = claims
+        .iter()
+        .filter(|c| c.verdict.starts_with("reproduced"))
+        .count();
+    let _ = writeln!(
+        md,
+        "**Findings:** {reproduced} of {} numeric claims reproduced in full.\n",
+        claims.len()
+    );
     for c in claims {
-        let _ = writeln!(md, "- **{}** — {}", c.source, c.verdict.split(':').next().unwrap_or(""));
+        let _ = writeln!(
+            md,
+            "- **{}** — {}",
+            c.source,
+            c.verdict.split(':').next().unwrap_or("")
+        );
     }
-    let _ = writeln!(md, "\n## Claims\n\n| where | the paper | cosim | verdict |\n|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "\n## Claims\n\n| where | the paper | cosim | verdict |\n|---|---|---|---|"
+    );
     for c in claims {
-        let _ = writeln!(md, "| {} | {} | {} | {} |", c.source, c.paper, c.cosim, c.verdict);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            c.source, c.paper, c.cosim, c.verdict
+        );
     }
     let _ = writeln!(md, "\n## Parameters the paper does not state\n");
     let _ = writeln!(md, "- Fig. 4–6: vehicle lengths L = {:?} m; radii {}–{} m in steps of {} m; RS with l₁ = l₂ (r = 1).", FIG4_LENGTHS_M, FIG_RADII.0, FIG_RADII.1, FIG_RADII.2);
-    let _ = writeln!(md, "- Fig. 10: L = {PAPER_LENGTH_M} m, r = 1. Fig. 11: γ = 1°–45°.");
+    let _ = writeln!(
+        md,
+        "- Fig. 10: L = {PAPER_LENGTH_M} m, r = 1. Fig. 11: γ = 1°–45°."
+    );
     let (wa, wb) = RandomWalk::paper_fig8();
     let _ = writeln!(
         md,
@@ -599,7 +767,11 @@ fn markdown(figs: &[Figure], claims: &[Claim], rel: &str) -> String {
     let _ = writeln!(md, "- Fig. 12–13: \"the RS slip angles from Fig. 8 applied to the three vehicles\" is read as the same α(t), β(t) in radians (kα·γ_RS, kβ·γ_RS) for all three.\n");
     let _ = writeln!(md, "## Figures\n");
     for f in figs {
-        let _ = writeln!(md, "### {}\n\n![{}]({rel}/{}.svg)\n\nData: [`{rel}/{}.csv`]({rel}/{}.csv)\n", f.caption, f.stem, f.stem, f.stem, f.stem);
+        let _ = writeln!(
+            md,
+            "### {}\n\n![{}]({rel}/{}.svg)\n\nData: [`{rel}/{}.csv`]({rel}/{}.csv)\n",
+            f.caption, f.stem, f.stem, f.stem, f.stem
+        );
     }
     md
 }

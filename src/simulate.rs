@@ -1,9 +1,9 @@
 //! Runs a checked scenario through the physics and keeps its trace.
 
+use crate::physics::driver::interpolate;
 use crate::physics::driver::{SpeedSpec, SteeringCommand};
 use crate::physics::vehicle::InitialState;
 use crate::physics::world::{Diverged, Sample, Simulation, StepSettings};
-use crate::physics::driver::interpolate;
 use crate::scenario::Scenario;
 
 /// The samples of a run, one per output interval, the first at t = 0 and the
@@ -29,7 +29,8 @@ pub struct PartialRun {
 pub fn build(s: &Scenario) -> Simulation {
     let geometry = s.vehicle.geometry;
     let lock = s.vehicle.max_steering_deg.to_radians();
-    let mut steering = SteeringCommand::new(&s.driver.steering, &geometry).expect("steering checked");
+    let mut steering =
+        SteeringCommand::new(&s.driver.steering, &geometry).expect("steering checked");
     let heading = s.start.heading_deg.to_radians();
     let gamma0 = match s.start.gamma_deg {
         Some(g) => g.to_radians(),
@@ -68,7 +69,12 @@ pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
     let stride = s.output_stride() as u64;
     let steps = s.steps();
     let mut samples = Vec::with_capacity((steps / stride + 2) as usize);
-    let patch_names = s.terrain.patches.iter().map(|p| p.name.clone()).collect::<Vec<_>>();
+    let patch_names = s
+        .terrain
+        .patches
+        .iter()
+        .map(|p| p.name.clone())
+        .collect::<Vec<_>>();
     for i in 0..=steps {
         // The step at i = steps is taken only to read the final state.
         match sim.step() {
@@ -80,10 +86,16 @@ pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
             Err(error) => {
                 return Err(Box::new(PartialRun {
                     error,
-                    trace: Trace { samples, patch_names },
+                    trace: Trace {
+                        samples,
+                        patch_names,
+                    },
                 }))
             }
         }
     }
-    Ok(Trace { samples, patch_names })
+    Ok(Trace {
+        samples,
+        patch_names,
+    })
 }

@@ -9,7 +9,8 @@
 //!   measured mean slip (general form) and from the percentages (eq. 7–9).
 
 use crate::kinematics::{
-    dead_reckon, ideal_radius, per_general, per_k, Geometry, InputSample, KinematicsError, Pose, SlipInputs, SlipMode,
+    dead_reckon, ideal_radius, per_general, per_k, Geometry, InputSample, KinematicsError, Pose,
+    SlipInputs, SlipMode,
 };
 use crate::physics::sensors::wrap_angle;
 use crate::physics::Sample;
@@ -104,7 +105,10 @@ pub fn measured_inputs(samples: &[Sample]) -> Vec<InputSample> {
         .map(|s| {
             let (a, b) = match prev {
                 None => (s.kin.alpha_rad, s.kin.beta_rad),
-                Some((pa, pb)) => (pa + wrap_angle(s.kin.alpha_rad - pa), pb + wrap_angle(s.kin.beta_rad - pb)),
+                Some((pa, pb)) => (
+                    pa + wrap_angle(s.kin.alpha_rad - pa),
+                    pb + wrap_angle(s.kin.beta_rad - pb),
+                ),
             };
             prev = Some((a, b));
             InputSample {
@@ -199,7 +203,10 @@ pub fn analyse(
                     let mut u = s.inputs;
                     u.alpha_rad = k.k_alpha * u.gamma_rad;
                     u.beta_rad = k.k_beta * u.gamma_rad;
-                    InputSample { t_s: s.t_s, inputs: u }
+                    InputSample {
+                        t_s: s.t_s,
+                        inputs: u,
+                    }
                 })
                 .collect();
             Some(model_path(geometry, SlipMode::WithSlip, samples, &pct)?)
@@ -237,7 +244,9 @@ pub fn analyse(
         radius_ideal_m,
         radius_measured_m,
         per_measured,
-        per_predicted: per_general(geometry, g, a, b).ok().filter(|_| radius_ideal_m.is_some()),
+        per_predicted: per_general(geometry, g, a, b)
+            .ok()
+            .filter(|_| radius_ideal_m.is_some()),
         per_percentage: k.and_then(|k| per_k(geometry.kind(), g, k.k_alpha, k.k_beta, ratio).ok()),
     };
     Ok(Analysis {

@@ -16,7 +16,12 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     for f in &args.files {
         let s = scenario::load(f)?;
-        println!("{}: ok ({}, {} steps)", f.display(), s.vehicle.geometry.name(), s.steps());
+        println!(
+            "{}: ok ({}, {} steps)",
+            f.display(),
+            s.vehicle.geometry.name(),
+            s.steps()
+        );
     }
     Ok(())
 }

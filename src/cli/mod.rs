@@ -47,7 +47,8 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
 /// Exit code for an error: 2 for bad input, 1 otherwise.
 pub fn exit_code(err: &anyhow::Error) -> u8 {
     let bad = err.chain().any(|e| {
-        e.downcast_ref::<BadInput>().is_some() || e.downcast_ref::<crate::scenario::ScenarioError>().is_some()
+        e.downcast_ref::<BadInput>().is_some()
+            || e.downcast_ref::<crate::scenario::ScenarioError>().is_some()
     });
     if bad {
         2

@@ -17,7 +17,11 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', required = true)]
     pub geometry: Vec<GeometryKind>,
     /// Ideal turning radius of the rear-axle midpoint (m).
-    #[arg(long, conflicts_with = "steering_deg", required_unless_present = "steering_deg")]
+    #[arg(
+        long,
+        conflicts_with = "steering_deg",
+        required_unless_present = "steering_deg"
+    )]
     pub radius: Option<String>,
     /// Steering angle γ (deg), in place of --radius (the paper's Fig. 11).
     #[arg(long)]
@@ -40,7 +44,10 @@ pub struct Args {
 pub fn parse_values(flag: &str, text: &str) -> Result<Vec<f64>, BadInput> {
     let bad = |why: String| BadInput(format!("--{flag} {text:?}: {why}"));
     let number = |s: &str| -> Result<f64, BadInput> {
-        let v: f64 = s.trim().parse().map_err(|_| bad(format!("{s:?} is not a number")))?;
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("{s:?} is not a number")))?;
         if v.is_finite() {
             Ok(v)
         } else {
@@ -53,7 +60,7 @@ pub fn parse_values(flag: &str, text: &str) -> Result<Vec<f64>, BadInput> {
             return Err(bad("a range is start:stop:step".into()));
         };
         let (a, b, h) = (number(a)?, number(b)?, number(h)?);
-        if !(h > 0.0) || b < a {
+        if h.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || b < a {
             return Err(bad("a range needs step > 0 and stop >= start".into()));
         }
         let n = ((b - a) / h + 1e-9).floor() as usize + 1;
@@ -178,7 +185,10 @@ pub fn run(args: Args) -> Result<()> {
     let ka = parse_values("k-alpha", &args.k_alpha)?;
     let kb = parse_values("k-beta", &args.k_beta)?;
     let xs: Vec<RadiusOrSteering> = match (&args.radius, &args.steering_deg) {
-        (Some(r), _) => parse_values("radius", r)?.into_iter().map(RadiusOrSteering::Radius).collect(),
+        (Some(r), _) => parse_values("radius", r)?
+            .into_iter()
+            .map(RadiusOrSteering::Radius)
+            .collect(),
         (None, Some(g)) => parse_values("steering-deg", g)?
             .into_iter()
             .map(RadiusOrSteering::SteeringDeg)
@@ -187,7 +197,11 @@ pub fn run(args: Args) -> Result<()> {
     };
     let mut rows = Vec::new();
     for &geometry in &args.geometry {
-        let ratios: &[f64] = if geometry == GeometryKind::Articulated { &ratios } else { &[1.0] };
+        let ratios: &[f64] = if geometry == GeometryKind::Articulated {
+            &ratios
+        } else {
+            &[1.0]
+        };
         for &l in &lengths {
             for &r in ratios {
                 for &x in &xs {

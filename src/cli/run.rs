@@ -28,10 +28,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Ok(t) => t,
         Err(partial) => {
             let path = args.out.join(format!("{}.partial-trace.csv", s.name));
-            let file = std::fs::File::create(&path).with_context(|| format!("writing {}", path.display()))?;
-            crate::report::csvout::write_trace(std::io::BufWriter::new(file), &partial.trace, None)?;
-            return Err(anyhow::Error::new(partial.error))
-                .with_context(|| format!("{}: samples up to the fault are in {}", args.file.display(), path.display()));
+            let file = std::fs::File::create(&path)
+                .with_context(|| format!("writing {}", path.display()))?;
+            crate::report::csvout::write_trace(
+                std::io::BufWriter::new(file),
+                &partial.trace,
+                None,
+            )?;
+            return Err(anyhow::Error::new(partial.error)).with_context(|| {
+                format!(
+                    "{}: samples up to the fault are in {}",
+                    args.file.display(),
+                    path.display()
+                )
+            });
         }
     };
     let sim_s = t0.elapsed().as_secs_f64();
@@ -48,7 +58,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let dir = write_run(&args.out, &s, &trace, &analysis, &summary)?;
     println!("{} → {}", s.name, dir.display());
     let figures = key_figures(&summary);
-    let width = figures.iter().map(|(k, _)| k.chars().count()).max().unwrap_or(0);
+    let width = figures
+        .iter()
+        .map(|(k, _)| k.chars().count())
+        .max()
+        .unwrap_or(0);
     for (k, v) in figures {
         println!("  {k:<width$}  {v}");
     }

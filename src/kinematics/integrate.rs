@@ -70,7 +70,8 @@ pub fn rk4_step(
         pose.x_m + h / 6.0 * (k1.x_mps + 2.0 * k2.x_mps + 2.0 * k3.x_mps + k4.x_mps),
         pose.y_m + h / 6.0 * (k1.y_mps + 2.0 * k2.y_mps + 2.0 * k3.y_mps + k4.y_mps),
         pose.theta_rad
-            + h / 6.0 * (k1.theta_radps + 2.0 * k2.theta_radps + 2.0 * k3.theta_radps + k4.theta_radps),
+            + h / 6.0
+                * (k1.theta_radps + 2.0 * k2.theta_radps + 2.0 * k3.theta_radps + k4.theta_radps),
     ))
 }
 
@@ -88,7 +89,8 @@ pub fn dead_reckon(
     out.push(pose);
     for (i, w) in samples.windows(2).enumerate() {
         let h = w[1].t_s - w[0].t_s;
-        pose = rk4_step(geometry, mode, &pose, &w[0].inputs, &w[1].inputs, h).map_err(|e| (i, e))?;
+        pose =
+            rk4_step(geometry, mode, &pose, &w[0].inputs, &w[1].inputs, h).map_err(|e| (i, e))?;
         out.push(pose);
     }
     if samples.is_empty() {
@@ -106,7 +108,10 @@ mod tests {
     fn constant_series(u: SlipInputs, duration_s: f64, dt_s: f64) -> Vec<InputSample> {
         let n = (duration_s / dt_s).round() as usize;
         (0..=n)
-            .map(|i| InputSample { t_s: i as f64 * dt_s, inputs: u })
+            .map(|i| InputSample {
+                t_s: i as f64 * dt_s,
+                inputs: u,
+            })
             .collect()
     }
 
@@ -127,17 +132,39 @@ mod tests {
             let v = 1.0;
             let lap_s = 2.0 * std::f64::consts::PI * radius / v;
             let n = 200;
-            let u = SlipInputs { v_mps: v, gamma_rad: gamma, ..Default::default() };
+            let u = SlipInputs {
+                v_mps: v,
+                gamma_rad: gamma,
+                ..Default::default()
+            };
             let samples = constant_series(u, lap_s, lap_s / n as f64);
             // Start at (0, −R) heading so that the rear point's velocity is +x.
-            let heading0 = if matches!(geom, Geometry::Explicit { .. }) { gamma } else { 0.0 };
-            let path = dead_reckon(&geom, SlipMode::Ideal, Pose::new(0.0, -radius, heading0), &samples).unwrap();
+            let heading0 = if matches!(geom, Geometry::Explicit { .. }) {
+                gamma
+            } else {
+                0.0
+            };
+            let path = dead_reckon(
+                &geom,
+                SlipMode::Ideal,
+                Pose::new(0.0, -radius, heading0),
+                &samples,
+            )
+            .unwrap();
             let end = path.last().unwrap();
             for p in &path {
                 let r = p.x_m.hypot(p.y_m);
-                assert!((r - radius).abs() <= 1e-6 * radius, "{}: radius {r}", geom.name());
+                assert!(
+                    (r - radius).abs() <= 1e-6 * radius,
+                    "{}: radius {r}",
+                    geom.name()
+                );
             }
-            assert!(end.distance_m(&path[0]) <= 1e-6 * radius, "{}: lap does not close", geom.name());
+            assert!(
+                end.distance_m(&path[0]) <= 1e-6 * radius,
+                "{}: lap does not close",
+                geom.name()
+            );
             assert!((ideal_radius(&geom, gamma).unwrap() - radius).abs() < 1e-12);
         }
     }

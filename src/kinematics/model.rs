@@ -169,7 +169,10 @@ mod tests {
     /// frame shrinks to the front axle on the hinge and γ becomes the wheel angle.
     #[test]
     fn articulated_with_zero_front_frame_is_ackermann() {
-        let rs = Geometry::Articulated { l1_m: 0.0, l2_m: 2.5 };
+        let rs = Geometry::Articulated {
+            l1_m: 0.0,
+            l2_m: 2.5,
+        };
         let as_ = Geometry::ackermann(2.5).unwrap();
         let u = SlipInputs {
             v_mps: 3.0,

@@ -10,9 +10,7 @@ use super::{geometry::GeometryKind, nonzero, Geometry, KinematicsError, Result, 
 pub fn ideal_radius(geometry: &Geometry, gamma_rad: f64) -> Result<f64> {
     let g = gamma_rad;
     match *geometry {
-        Geometry::Ackermann { wheelbase_m: l } => {
-            Ok(l * g.cos() / nonzero(g.sin(), "sin(gamma)")?)
-        }
+        Geometry::Ackermann { wheelbase_m: l } => Ok(l * g.cos() / nonzero(g.sin(), "sin(gamma)")?),
         Geometry::Articulated { l1_m, l2_m } => {
             Ok((l1_m + l2_m * g.cos()) / nonzero(g.sin(), "sin(gamma)")?)
         }
@@ -25,7 +23,12 @@ pub fn ideal_radius(geometry: &Geometry, gamma_rad: f64) -> Result<f64> {
 /// Slip radius from eq. (1), (3), (5) (m; signed):
 /// AS L cos(β − γ) / sin(γ + α − β); RS [l₁ cos β + l₂ cos(β − γ)] / sin(γ + α − β);
 /// ES L cos(β − γ) / sin(2γ + α − β).
-pub fn slip_radius(geometry: &Geometry, gamma_rad: f64, alpha_rad: f64, beta_rad: f64) -> Result<f64> {
+pub fn slip_radius(
+    geometry: &Geometry,
+    gamma_rad: f64,
+    alpha_rad: f64,
+    beta_rad: f64,
+) -> Result<f64> {
     let (g, a, b) = (gamma_rad, alpha_rad, beta_rad);
     let (num, den) = slip_terms(geometry, g, a, b);
     Ok(num / den?)
@@ -62,7 +65,12 @@ fn slip_terms(geometry: &Geometry, g: f64, a: f64, b: f64) -> (f64, Result<f64>)
 ///
 /// Written as the paper writes it — a product, not R_slip / R_ideal — so that it
 /// stays defined at γ = 0 where both radii are infinite but their ratio is not.
-pub fn per_general(geometry: &Geometry, gamma_rad: f64, alpha_rad: f64, beta_rad: f64) -> Result<f64> {
+pub fn per_general(
+    geometry: &Geometry,
+    gamma_rad: f64,
+    alpha_rad: f64,
+    beta_rad: f64,
+) -> Result<f64> {
     let g = gamma_rad;
     let (slip_num, slip_den) = slip_terms(geometry, g, alpha_rad, beta_rad);
     let slip_den = slip_den?;
@@ -81,7 +89,13 @@ pub fn per_general(geometry: &Geometry, gamma_rad: f64, alpha_rad: f64, beta_rad
 /// `length_ratio` is r = l₁/l₂ and is used only for RS. The k-form is 0/0 at
 /// γ = 0 and returns [`KinematicsError::ZeroSteering`] there; use
 /// [`small_angle_limit`] for the limit.
-pub fn per_k(kind: GeometryKind, gamma_rad: f64, k_alpha: f64, k_beta: f64, length_ratio: f64) -> Result<f64> {
+pub fn per_k(
+    kind: GeometryKind,
+    gamma_rad: f64,
+    k_alpha: f64,
+    k_beta: f64,
+    length_ratio: f64,
+) -> Result<f64> {
     let g = gamma_rad;
     if g.abs() < SINGULAR_EPS {
         return Err(KinematicsError::ZeroSteering);
@@ -96,7 +110,10 @@ pub fn per_k(kind: GeometryKind, gamma_rad: f64, k_alpha: f64, k_beta: f64, leng
     };
     let value = match kind {
         GeometryKind::Ackermann => {
-            let den = straight((g * (1.0 + k_alpha - k_beta)).sin(), "sin(gamma + alpha - beta)")?;
+            let den = straight(
+                (g * (1.0 + k_alpha - k_beta)).sin(),
+                "sin(gamma + alpha - beta)",
+            )?;
             (g * (k_beta - 1.0)).cos() * g.sin() / (cos_g * den)
         }
         GeometryKind::Articulated => {
@@ -108,12 +125,18 @@ pub fn per_k(kind: GeometryKind, gamma_rad: f64, k_alpha: f64, k_beta: f64, leng
                     valid: "(0, inf)",
                 });
             }
-            let den = straight((g * (1.0 + k_alpha - k_beta)).sin(), "sin(gamma + alpha - beta)")?;
+            let den = straight(
+                (g * (1.0 + k_alpha - k_beta)).sin(),
+                "sin(gamma + alpha - beta)",
+            )?;
             let ideal = nonzero(r + g.cos(), "r + cos(gamma)")?;
             (r * (k_beta * g).cos() + (g * (k_beta - 1.0)).cos()) * g.sin() / (ideal * den)
         }
         GeometryKind::Explicit => {
-            let den = straight((g * (2.0 + k_alpha - k_beta)).sin(), "sin(2 gamma + alpha - beta)")?;
+            let den = straight(
+                (g * (2.0 + k_alpha - k_beta)).sin(),
+                "sin(2 gamma + alpha - beta)",
+            )?;
             (g * (k_beta - 1.0)).cos() * (2.0 * g).sin() / (cos_g * den)
         }
     };
@@ -171,7 +194,10 @@ pub fn steering_for_radius(geometry: &Geometry, radius_m: f64) -> Result<f64> {
                 return Err(KinematicsError::RadiusUnreachable {
                     radius_m,
                     geometry: "articulated",
-                    valid: format!("|R| >= sqrt(l1^2 - l2^2) = {} m", (l1_m * l1_m - l2_m * l2_m).sqrt()),
+                    valid: format!(
+                        "|R| >= sqrt(l1^2 - l2^2) = {} m",
+                        (l1_m * l1_m - l2_m * l2_m).sqrt()
+                    ),
                 });
             }
             l2_m.atan2(r) + (l1_m / hyp).asin()
@@ -198,7 +224,11 @@ mod tests {
         ];
         for (geom, printed_deg) in cases {
             let deg = steering_for_radius(&geom, 3.0).unwrap().to_degrees();
-            assert!((deg - printed_deg).abs() <= 0.01, "{}: {deg} vs {printed_deg}", geom.name());
+            assert!(
+                (deg - printed_deg).abs() <= 0.01,
+                "{}: {deg} vs {printed_deg}",
+                geom.name()
+            );
         }
     }
 
@@ -252,7 +282,10 @@ mod tests {
             for kind in GeometryKind::ALL {
                 let limit = small_angle_limit(kind, ka, kb).unwrap();
                 let near = per_k(kind, 1e-4, ka, kb, r).unwrap();
-                assert!((near - limit).abs() < 1e-6, "{kind} {ka} {kb}: {near} vs {limit}");
+                assert!(
+                    (near - limit).abs() < 1e-6,
+                    "{kind} {ka} {kb}: {near} vs {limit}"
+                );
             }
         }
         // The printed closed forms themselves, for the LHD percentages.
@@ -275,11 +308,20 @@ mod tests {
         let as_ = Geometry::ackermann(2.0).unwrap();
         let es = Geometry::explicit(2.0).unwrap();
         // γ + α − β = 0.
-        assert!(matches!(per_general(&as_, 0.3, 0.0, 0.3), Err(KinematicsError::StraightSlipPath { .. })));
+        assert!(matches!(
+            per_general(&as_, 0.3, 0.0, 0.3),
+            Err(KinematicsError::StraightSlipPath { .. })
+        ));
         // 2γ + α − β = 0 for ES.
-        assert!(matches!(per_general(&es, 0.2, 0.0, 0.4), Err(KinematicsError::StraightSlipPath { .. })));
+        assert!(matches!(
+            per_general(&es, 0.2, 0.0, 0.4),
+            Err(KinematicsError::StraightSlipPath { .. })
+        ));
         // γ = 0 in the k-form.
-        assert_eq!(per_k(GeometryKind::Ackermann, 0.0, 0.5, 0.1, 1.0), Err(KinematicsError::ZeroSteering));
+        assert_eq!(
+            per_k(GeometryKind::Ackermann, 0.0, 0.5, 0.1, 1.0),
+            Err(KinematicsError::ZeroSteering)
+        );
         // k_α − k_β = −1: the slip path is straight at any γ.
         assert!(per_k(GeometryKind::Articulated, 0.3, 0.0, 1.0, 1.0).is_err());
         assert!(steering_for_radius(&es, 0.5).is_err());

@@ -65,7 +65,10 @@ mod tests {
         for w in s1.windows(2) {
             let d = (w[1] - w[0]).abs();
             // Either a full step or a step cut short by a bound.
-            assert!((d - a.step).abs() < 1e-12 || w[1] == a.min || w[1] == a.max, "{d}");
+            assert!(
+                (d - a.step).abs() < 1e-12 || w[1] == a.min || w[1] == a.max,
+                "{d}"
+            );
         }
         assert!(s1.iter().all(|k| (a.min..=a.max).contains(k)));
     }
@@ -76,8 +79,15 @@ mod tests {
     /// 4000 samples is √(2/4000) ≈ 2.2 %).
     #[test]
     fn unbounded_walk_has_diffusive_variance() {
-        let w = RandomWalk { start: 0.0, step: 0.1, min: -1e9, max: 1e9 };
-        let ends: Vec<f64> = (0..4000).map(|s| *w.sample(101, s).last().unwrap()).collect();
+        let w = RandomWalk {
+            start: 0.0,
+            step: 0.1,
+            min: -1e9,
+            max: 1e9,
+        };
+        let ends: Vec<f64> = (0..4000)
+            .map(|s| *w.sample(101, s).last().unwrap())
+            .collect();
         let mean = ends.iter().sum::<f64>() / ends.len() as f64;
         let var = ends.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (ends.len() - 1) as f64;
         let expected = 100.0 * 0.01;

@@ -89,13 +89,19 @@ impl PurePursuit {
     /// Builds the follower; a circle is sampled every 0.5° (error < 1e-5 R).
     pub fn new(path: &PathSpec, lookahead_m: f64) -> Self {
         let (points, closed) = match path {
-            PathSpec::Circle { x_m, y_m, radius_m, ccw } => {
+            PathSpec::Circle {
+                x_m,
+                y_m,
+                radius_m,
+                ccw,
+            } => {
                 let n = 720;
                 let dir = if *ccw { 1.0 } else { -1.0 };
                 let pts = (0..n)
                     .map(|i| {
                         // Start at the bottom of the circle, as the paper's turn does.
-                        let a = -std::f64::consts::FRAC_PI_2 + dir * i as f64 * std::f64::consts::TAU / n as f64;
+                        let a = -std::f64::consts::FRAC_PI_2
+                            + dir * i as f64 * std::f64::consts::TAU / n as f64;
                         (x_m + radius_m * a.cos(), y_m + radius_m * a.sin())
                     })
                     .collect();
@@ -137,14 +143,22 @@ impl PurePursuit {
             let (a, b) = self.segment(i);
             let (dx, dy) = (b.0 - a.0, b.1 - a.1);
             let len2 = dx * dx + dy * dy;
-            let s = if len2 > 0.0 { (((x - a.0) * dx + (y - a.1) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+            let s = if len2 > 0.0 {
+                (((x - a.0) * dx + (y - a.1) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
             let (px, py) = (a.0 + s * dx, a.1 + s * dy);
             (px - x).powi(2) + (py - y).powi(2)
         };
         let window = 64.min(nseg);
         let mut best = self.progress;
         for k in 0..window {
-            let i = if self.closed { (self.progress + k) % nseg } else { (self.progress + k).min(nseg - 1) };
+            let i = if self.closed {
+                (self.progress + k) % nseg
+            } else {
+                (self.progress + k).min(nseg - 1)
+            };
             if dist2(i) < dist2(best) {
                 best = i;
             }
@@ -188,15 +202,29 @@ impl SteeringCommand {
     /// Resolves a spec for `geometry`. Errors (as text) where the radius is unreachable.
     pub fn new(spec: &SteeringSpec, geometry: &Geometry) -> Result<Self, String> {
         Ok(match spec {
-            SteeringSpec::Radius(r) => Self::Fixed(steering_for_radius(geometry, *r).map_err(|e| e.to_string())?),
+            SteeringSpec::Radius(r) => {
+                Self::Fixed(steering_for_radius(geometry, *r).map_err(|e| e.to_string())?)
+            }
             SteeringSpec::AngleDeg(g) => Self::Fixed(g.to_radians()),
-            SteeringSpec::ProfileDeg(p) => Self::Profile(p.iter().map(|&(t, g)| (t, g.to_radians())).collect()),
-            SteeringSpec::PurePursuit { path, lookahead_m } => Self::Pursuit(PurePursuit::new(path, *lookahead_m)),
+            SteeringSpec::ProfileDeg(p) => {
+                Self::Profile(p.iter().map(|&(t, g)| (t, g.to_radians())).collect())
+            }
+            SteeringSpec::PurePursuit { path, lookahead_m } => {
+                Self::Pursuit(PurePursuit::new(path, *lookahead_m))
+            }
         })
     }
 
     /// Commanded γ (rad) at time `t_s`, given the rear-axle pose and the path heading.
-    pub fn gamma_rad(&mut self, geometry: &Geometry, t_s: f64, x: f64, y: f64, heading_rad: f64, lock_rad: f64) -> f64 {
+    pub fn gamma_rad(
+        &mut self,
+        geometry: &Geometry,
+        t_s: f64,
+        x: f64,
+        y: f64,
+        heading_rad: f64,
+        lock_rad: f64,
+    ) -> f64 {
         let g = match self {
             Self::Fixed(g) => *g,
             Self::Profile(p) => interpolate(p, t_s),
@@ -237,7 +265,14 @@ impl Default for SpeedController {
 
 impl SpeedController {
     /// Drive force (N) for the error `target − v` (m/s) over a step of `dt_s`.
-    pub fn force_n(&mut self, target_mps: f64, v_mps: f64, mass_kg: f64, max_force_n: f64, dt_s: f64) -> f64 {
+    pub fn force_n(
+        &mut self,
+        target_mps: f64,
+        v_mps: f64,
+        mass_kg: f64,
+        max_force_n: f64,
+        dt_s: f64,
+    ) -> f64 {
         let e = target_mps - v_mps;
         let trial = self.integral_m + e * dt_s;
         let f = mass_kg * (self.kp_per_s * e + self.ki_per_s2 * trial);
@@ -269,10 +304,26 @@ mod tests {
     /// the 0.5° sampling of the circle: 1e-3 relative).
     #[test]
     fn pure_pursuit_on_a_circle_asks_for_its_curvature() {
-        let mut pp = PurePursuit::new(&PathSpec::Circle { x_m: 0.0, y_m: 0.0, radius_m: 10.0, ccw: true }, 3.0);
+        let mut pp = PurePursuit::new(
+            &PathSpec::Circle {
+                x_m: 0.0,
+                y_m: 0.0,
+                radius_m: 10.0,
+                ccw: true,
+            },
+            3.0,
+        );
         let k = pp.curvature(0.0, -10.0, 0.0);
         assert!((k - 0.1).abs() < 1e-3 * 0.1 * 10.0, "{k}");
-        let mut cw = PurePursuit::new(&PathSpec::Circle { x_m: 0.0, y_m: 0.0, radius_m: 10.0, ccw: false }, 3.0);
+        let mut cw = PurePursuit::new(
+            &PathSpec::Circle {
+                x_m: 0.0,
+                y_m: 0.0,
+                radius_m: 10.0,
+                ccw: false,
+            },
+            3.0,
+        );
         assert!((cw.curvature(0.0, -10.0, std::f64::consts::PI) + 0.1).abs() < 1e-3);
     }
 }

@@ -69,12 +69,17 @@ pub fn read_kinematics(
     let theta = rear.rotation().angle();
     let (p_f, theta1) = match geometry {
         Geometry::Articulated { .. } => (front.translation(), front.rotation().angle()),
-        _ => (*rear.position() * Vector::new(geometry.length_m(), 0.0), theta),
+        _ => (
+            *rear.position() * Vector::new(geometry.length_m(), 0.0),
+            theta,
+        ),
     };
     let v_r = rear.velocity_at_point(p_r);
     let v_f = front.velocity_at_point(p_f);
     let (gamma, gamma_rate) = match geometry {
-        Geometry::Articulated { .. } => (wrap_angle(theta1 - theta), front.angvel() - rear.angvel()),
+        Geometry::Articulated { .. } => {
+            (wrap_angle(theta1 - theta), front.angvel() - rear.angvel())
+        }
         _ => (gamma_rad, gamma_rate_radps),
     };
     let (rear_dir, front_dir) = match geometry {

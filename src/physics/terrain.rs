@@ -104,7 +104,9 @@ impl Terrain {
                         return Err((i, PatchError::NotConvex));
                     }
                     let pts: Vec<Vector> = points.iter().map(|&(x, y)| Vector::new(x, y)).collect();
-                    Shape::Polygon(ConvexPolygon::from_convex_hull(&pts).ok_or((i, PatchError::NotConvex))?)
+                    Shape::Polygon(
+                        ConvexPolygon::from_convex_hull(&pts).ok_or((i, PatchError::NotConvex))?,
+                    )
                 }
             };
             patches.push(Patch {
@@ -155,10 +157,12 @@ impl Terrain {
 
     /// The highest μ anywhere on this terrain.
     pub fn max_mu(&self) -> f64 {
-        self.patches.iter().map(|p| p.mu).fold(self.default_mu, f64::max)
+        self.patches
+            .iter()
+            .map(|p| p.mu)
+            .fold(self.default_mu, f64::max)
     }
 }
-
 
 /// True if the polygon has ≥ 3 vertices, non-zero area and turns one way only.
 pub fn is_convex(points: &[(f64, f64)]) -> bool {
@@ -188,7 +192,14 @@ mod tests {
     use super::*;
 
     fn patch(name: &str, mu: f64, x: f64, shape: PatchShape) -> PatchSpec {
-        PatchSpec { name: name.into(), mu, x_m: x, y_m: 0.0, angle_deg: 0.0, shape }
+        PatchSpec {
+            name: name.into(),
+            mu,
+            x_m: x,
+            y_m: 0.0,
+            angle_deg: 0.0,
+            shape,
+        }
     }
 
     #[test]
@@ -196,7 +207,15 @@ mod tests {
         let t = Terrain::new(
             0.8,
             &[
-                patch("gravel", 0.4, 0.0, PatchShape::Rectangle { width_m: 10.0, height_m: 10.0 }),
+                patch(
+                    "gravel",
+                    0.4,
+                    0.0,
+                    PatchShape::Rectangle {
+                        width_m: 10.0,
+                        height_m: 10.0,
+                    },
+                ),
                 patch("mud", 0.2, 5.0, PatchShape::Circle { radius_m: 2.0 }),
             ],
         )
@@ -211,7 +230,9 @@ mod tests {
 
     #[test]
     fn rotated_polygon() {
-        let tri = PatchShape::Polygon { points: vec![(0.0, 0.0), (2.0, 0.0), (0.0, 2.0)] };
+        let tri = PatchShape::Polygon {
+            points: vec![(0.0, 0.0), (2.0, 0.0), (0.0, 2.0)],
+        };
         let mut p = patch("wet", 0.5, 0.0, tri);
         p.angle_deg = 90.0; // the triangle now spans x ∈ [−2, 0], y ∈ [0, 2]
         let t = Terrain::new(0.9, &[p]).unwrap();
@@ -221,7 +242,9 @@ mod tests {
 
     #[test]
     fn non_convex_polygon_is_rejected() {
-        let dart = PatchShape::Polygon { points: vec![(0.0, 0.0), (2.0, 1.0), (0.0, 2.0), (1.0, 1.0)] };
+        let dart = PatchShape::Polygon {
+            points: vec![(0.0, 0.0), (2.0, 1.0), (0.0, 2.0), (1.0, 1.0)],
+        };
         assert!(Terrain::new(0.9, &[patch("dart", 0.5, 0.0, dart)]).is_err());
         assert!(!is_convex(&[(0.0, 0.0), (1.0, 1.0), (2.0, 2.0)]));
     }

@@ -116,10 +116,18 @@ mod tests {
 
     fn models() -> [TyreModel; 3] {
         [
-            TyreModel::Linear { cornering_stiffness_n_per_rad: 60_000.0 },
-            TyreModel::Fiala { cornering_stiffness_n_per_rad: 60_000.0 },
+            TyreModel::Linear {
+                cornering_stiffness_n_per_rad: 60_000.0,
+            },
+            TyreModel::Fiala {
+                cornering_stiffness_n_per_rad: 60_000.0,
+            },
             // B·C·D = 60 000 N/rad at μ = 1, F_z = 4000 N with C = 1.3.
-            TyreModel::MagicFormula { b: 60_000.0 / (1.3 * FZ), c: 1.3, e: -1.0 },
+            TyreModel::MagicFormula {
+                b: 60_000.0 / (1.3 * FZ),
+                c: 1.3,
+                e: -1.0,
+            },
         ]
     }
 
@@ -130,8 +138,13 @@ mod tests {
     fn slope_at_zero_is_cornering_stiffness() {
         for m in models() {
             let h = 1e-9;
-            let slope = -(m.lateral_force_n(h, FZ, 1.0) - m.lateral_force_n(-h, FZ, 1.0)) / (2.0 * h);
-            assert_relative_eq!(slope, m.cornering_stiffness_n_per_rad(FZ, 1.0), max_relative = 1e-6);
+            let slope =
+                -(m.lateral_force_n(h, FZ, 1.0) - m.lateral_force_n(-h, FZ, 1.0)) / (2.0 * h);
+            assert_relative_eq!(
+                slope,
+                m.cornering_stiffness_n_per_rad(FZ, 1.0),
+                max_relative = 1e-6
+            );
         }
     }
 
@@ -142,13 +155,21 @@ mod tests {
             for i in -100..=100 {
                 let s = i as f64 * 0.01;
                 let f = m.lateral_force_n(s, FZ, 0.8);
-                assert!(f.abs() <= 0.8 * FZ * (1.0 + 1e-12), "{} at {s}: {f}", m.name());
+                assert!(
+                    f.abs() <= 0.8 * FZ * (1.0 + 1e-12),
+                    "{} at {s}: {f}",
+                    m.name()
+                );
                 assert_relative_eq!(f, -m.lateral_force_n(-s, FZ, 0.8), epsilon = 1e-9);
             }
         }
         // Linear and Fiala reach μF_z exactly; the Magic Formula peaks at D.
         for m in &models()[..2] {
-            assert_relative_eq!(m.lateral_force_n(0.5, FZ, 0.8), -0.8 * FZ, max_relative = 1e-12);
+            assert_relative_eq!(
+                m.lateral_force_n(0.5, FZ, 0.8),
+                -0.8 * FZ,
+                max_relative = 1e-12
+            );
         }
     }
 
@@ -157,7 +178,9 @@ mod tests {
     #[test]
     fn fiala_is_continuous_at_full_sliding() {
         let c = 60_000.0;
-        let m = TyreModel::Fiala { cornering_stiffness_n_per_rad: c };
+        let m = TyreModel::Fiala {
+            cornering_stiffness_n_per_rad: c,
+        };
         let s_sl = (3.0 * 0.5 * FZ / c).atan();
         let below = m.lateral_force_n(s_sl - 1e-9, FZ, 0.5);
         assert_relative_eq!(below, -0.5 * FZ, max_relative = 1e-6);

@@ -172,7 +172,8 @@ impl VehicleSpec {
         match (&self.body, &self.front_frame, &self.rear_frame) {
             (Some(b), _, _) => b.cg_from_axle_m,
             (None, Some(f), Some(r)) => {
-                (r.mass_kg * r.cg_from_axle_m + f.mass_kg * (l - f.cg_from_axle_m)) / (f.mass_kg + r.mass_kg)
+                (r.mass_kg * r.cg_from_axle_m + f.mass_kg * (l - f.cg_from_axle_m))
+                    / (f.mass_kg + r.mass_kg)
             }
             _ => f64::NAN,
         }
@@ -196,10 +197,11 @@ impl VehicleSpec {
             Geometry::Articulated { .. } => 0.0,
             _ => self.geometry.length_m(),
         };
-        let driven = |axle| match (self.drive, axle) {
-            (Drive::All, _) => true,
-            (Drive::Front, Axle::Front) | (Drive::Rear, Axle::Rear) => true,
-            _ => false,
+        let driven = |axle| {
+            matches!(
+                (self.drive, axle),
+                (Drive::All, _) | (Drive::Front, Axle::Front) | (Drive::Rear, Axle::Rear)
+            )
         };
         let wheel = |name, axle, side: f64| {
             let (x, fz, tyre) = match axle {
@@ -285,7 +287,12 @@ impl VehicleSpec {
     /// Inserts the vehicle into `bodies`/`joints`, moving with the ideal
     /// rigid-body motion of its initial γ (rotation about the ideal ICC), so a
     /// steady turn starts in its ideal state and slip then builds up.
-    pub fn spawn(&self, init: &InitialState, bodies: &mut RigidBodySet, joints: &mut ImpulseJointSet) -> VehicleBodies {
+    pub fn spawn(
+        &self,
+        init: &InitialState,
+        bodies: &mut RigidBodySet,
+        joints: &mut ImpulseJointSet,
+    ) -> VehicleBodies {
         let g = init.gamma_rad;
         let p_r = Vector::new(init.x_m, init.y_m);
         // Direction of the rear-axle-midpoint velocity in the ideal motion.
@@ -307,7 +314,11 @@ impl VehicleSpec {
             let com_world = origin + rotate(heading, com_local);
             RigidBodyBuilder::dynamic()
                 .pose(Pose::new(origin, heading))
-                .additional_mass_properties(MassProperties::new(com_local, spec.mass_kg, spec.yaw_inertia_kgm2))
+                .additional_mass_properties(MassProperties::new(
+                    com_local,
+                    spec.mass_kg,
+                    spec.yaw_inertia_kgm2,
+                ))
                 .linvel(vel_at(com_world)) // rapier's linvel is the CG velocity
                 .angvel(omega)
                 .can_sleep(false)
@@ -316,8 +327,17 @@ impl VehicleSpec {
         match self.geometry {
             Geometry::Ackermann { .. } | Geometry::Explicit { .. } => {
                 let b = self.body.expect("validated: AS/ES have a body");
-                let h = bodies.insert(make(&b, p_r, init.theta_rad, Vector::new(b.cg_from_axle_m, 0.0)));
-                VehicleBodies { rear: h, front: h, joint: None }
+                let h = bodies.insert(make(
+                    &b,
+                    p_r,
+                    init.theta_rad,
+                    Vector::new(b.cg_from_axle_m, 0.0),
+                ));
+                VehicleBodies {
+                    rear: h,
+                    front: h,
+                    joint: None,
+                }
             }
             Geometry::Articulated { l1_m, l2_m } => {
                 let (f, r) = (
@@ -327,8 +347,14 @@ impl VehicleSpec {
                 let theta1 = init.theta_rad + g;
                 let hinge = p_r + rotate(init.theta_rad, Vector::new(l2_m, 0.0));
                 let p_f = hinge + rotate(theta1, Vector::new(l1_m, 0.0));
-                let rear = bodies.insert(make(&r, p_r, init.theta_rad, Vector::new(r.cg_from_axle_m, 0.0)));
-                let front = bodies.insert(make(&f, p_f, theta1, Vector::new(-f.cg_from_axle_m, 0.0)));
+                let rear = bodies.insert(make(
+                    &r,
+                    p_r,
+                    init.theta_rad,
+                    Vector::new(r.cg_from_axle_m, 0.0),
+                ));
+                let front =
+                    bodies.insert(make(&f, p_f, theta1, Vector::new(-f.cg_from_axle_m, 0.0)));
                 let a = self.articulation;
                 let lock = self.max_steering_deg.to_radians();
                 let joint = RevoluteJointBuilder::new()
@@ -340,7 +366,11 @@ impl VehicleSpec {
                     .limits([-lock, lock])
                     .build();
                 let j = joints.insert(rear, front, joint, true);
-                VehicleBodies { rear, front, joint: Some(j) }
+                VehicleBodies {
+                    rear,
+                    front,
+                    joint: Some(j),
+                }
             }
         }
     }

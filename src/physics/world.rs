@@ -181,7 +181,9 @@ impl Simulation {
             Geometry::Explicit { .. } => kin.theta_rad - self.gamma_rad,
             _ => kin.theta_rad,
         };
-        let command = self.steering.gamma_rad(&geometry, self.t_s, kin.x_m, kin.y_m, path_heading, lock);
+        let command =
+            self.steering
+                .gamma_rad(&geometry, self.t_s, kin.x_m, kin.y_m, path_heading, lock);
         let max_delta = self.spec.steering_rate_degps.to_radians() * self.dt_s;
         let delta = (command - self.gamma_rad).clamp(-max_delta, max_delta);
         self.gamma_rate_radps = delta / self.dt_s;
@@ -191,17 +193,24 @@ impl Simulation {
         if let Some(j) = self.bodies.joint {
             let a = self.spec.articulation;
             if let Some(joint) = self.world.impulse_joints.get_mut(j, true) {
-                joint
-                    .data
-                    .set_motor_position(JointAxis::AngX, self.gamma_rad, a.stiffness_nm_per_rad, a.damping_nms_per_rad);
+                joint.data.set_motor_position(
+                    JointAxis::AngX,
+                    self.gamma_rad,
+                    a.stiffness_nm_per_rad,
+                    a.damping_nms_per_rad,
+                );
             }
         }
 
         // Speed control of the rear-axle midpoint.
         let target = self.target_speed();
-        let drive = self
-            .controller
-            .force_n(target, kin.v_along_mps, self.mass_kg, self.spec.max_drive_force_n, self.dt_s);
+        let drive = self.controller.force_n(
+            target,
+            kin.v_along_mps,
+            self.mass_kg,
+            self.spec.max_drive_force_n,
+            self.dt_s,
+        );
         let n_driven = self.wheels.iter().filter(|w| w.driven).count().max(1) as f64;
 
         // Wheel forces.
@@ -317,12 +326,22 @@ impl Simulation {
             t_s: self.t_s,
             cause,
         };
-        let values = [kin.x_m, kin.y_m, kin.theta_rad, kin.v_mps, kin.yaw_rate_radps, kin.gamma_rad];
+        let values = [
+            kin.x_m,
+            kin.y_m,
+            kin.theta_rad,
+            kin.v_mps,
+            kin.yaw_rate_radps,
+            kin.gamma_rad,
+        ];
         if values.iter().any(|v| !v.is_finite()) {
             return Err(fail("non-finite state".into()));
         }
         if kin.v_mps > MAX_SPEED_MPS {
-            return Err(fail(format!("speed {:.1} m/s above the bound of {MAX_SPEED_MPS} m/s", kin.v_mps)));
+            return Err(fail(format!(
+                "speed {:.1} m/s above the bound of {MAX_SPEED_MPS} m/s",
+                kin.v_mps
+            )));
         }
         if kin.yaw_rate_radps.abs() > MAX_YAW_RATE_RADPS {
             return Err(fail(format!(

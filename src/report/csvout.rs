@@ -35,7 +35,15 @@ pub fn trace_header(with_models: bool) -> Vec<String> {
     .map(|s| s.to_string())
     .collect();
     for w in WHEELS {
-        for col in ["slip_deg", "steer_deg", "fz_n", "mu", "fy_n", "fx_n", "surface"] {
+        for col in [
+            "slip_deg",
+            "steer_deg",
+            "fz_n",
+            "mu",
+            "fy_n",
+            "fx_n",
+            "surface",
+        ] {
             h.push(format!("{w}_{col}"));
         }
     }
@@ -55,8 +63,16 @@ pub fn write_trace(out: impl Write, trace: &Trace, analysis: Option<&Analysis>) 
     w.write_record(trace_header(analysis.is_some()))?;
     for (i, s) in trace.samples.iter().enumerate() {
         let k = &s.kin;
-        let curvature = if k.v_mps > 1e-9 { k.yaw_rate_radps / k.v_mps } else { 0.0 };
-        let radius = if k.yaw_rate_radps.abs() > 1e-9 { num(k.v_mps / k.yaw_rate_radps) } else { String::new() };
+        let curvature = if k.v_mps > 1e-9 {
+            k.yaw_rate_radps / k.v_mps
+        } else {
+            0.0
+        };
+        let radius = if k.yaw_rate_radps.abs() > 1e-9 {
+            num(k.v_mps / k.yaw_rate_radps)
+        } else {
+            String::new()
+        };
         let mut row = vec![
             num(s.t_s),
             num(k.x_m),
@@ -83,14 +99,22 @@ pub fn write_trace(out: impl Write, trace: &Trace, analysis: Option<&Analysis>) 
             row.push(num(wh.mu));
             row.push(num(wh.fy_n));
             row.push(num(wh.fx_n));
-            row.push(wh.patch.map_or("ground".to_string(), |p| trace.patch_names[p].clone()));
+            row.push(
+                wh.patch
+                    .map_or("ground".to_string(), |p| trace.patch_names[p].clone()),
+            );
         }
         if let Some(a) = analysis {
             for m in [Some(&a.replay), Some(&a.ideal), a.percentage.as_ref()] {
                 match m {
                     Some(m) => {
                         let p = m.poses[i];
-                        row.extend([num(p.x_m), num(p.y_m), num(p.theta_rad.to_degrees()), num(m.error_m[i])]);
+                        row.extend([
+                            num(p.x_m),
+                            num(p.y_m),
+                            num(p.theta_rad.to_degrees()),
+                            num(m.error_m[i]),
+                        ]);
                     }
                     None => row.extend(std::iter::repeat_n(String::new(), 4)),
                 }

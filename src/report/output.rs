@@ -20,12 +20,14 @@ impl StagedDir {
             !name.is_empty() && !name.contains(['/', '\\']) && name != "." && name != "..",
             "output name {name:?} is not a single folder name"
         );
-        std::fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
         let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).ok();
         }
-        std::fs::create_dir_all(&staging).with_context(|| format!("creating {}", staging.display()))?;
+        std::fs::create_dir_all(&staging)
+            .with_context(|| format!("creating {}", staging.display()))?;
         Ok(Self {
             staging,
             target: parent.join(name),
@@ -47,12 +49,16 @@ impl StagedDir {
     pub fn commit(self) -> Result<PathBuf> {
         let old = self.target.with_file_name(format!(
             ".{}.old-{}",
-            self.target.file_name().and_then(|n| n.to_str()).unwrap_or("result"),
+            self.target
+                .file_name()
+                .and_then(|n| n.to_str())
+                .unwrap_or("result"),
             std::process::id()
         ));
         let had_old = self.target.exists();
         if had_old {
-            std::fs::rename(&self.target, &old).with_context(|| format!("moving aside {}", self.target.display()))?;
+            std::fs::rename(&self.target, &old)
+                .with_context(|| format!("moving aside {}", self.target.display()))?;
         }
         if let Err(e) = std::fs::rename(&self.staging, &self.target) {
             if had_old {
@@ -105,8 +111,15 @@ mod tests {
         let s = StagedDir::new(dir.path(), "run").unwrap();
         std::fs::write(s.path("a.csv"), "2").unwrap();
         drop(s); // failed before commit
-        assert_eq!(std::fs::read_to_string(dir.path().join("run/a.csv")).unwrap(), "1");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no partial folder left");
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("run/a.csv")).unwrap(),
+            "1"
+        );
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "no partial folder left"
+        );
         assert!(StagedDir::new(dir.path(), "../x").is_err());
     }
 }

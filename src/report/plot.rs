@@ -88,7 +88,12 @@ fn bounds(chart: &Chart) -> Option<((f64, f64), (f64, f64))> {
         .flat_map(|s| s.points.iter())
         .chain(chart.areas.iter().flat_map(|a| a.outline.iter()))
         .filter(|p| p.0.is_finite() && p.1.is_finite());
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for p in pts {
         x0 = x0.min(p.0);
         x1 = x1.max(p.0);
@@ -117,10 +122,14 @@ impl Chart {
     {
         let size = root.dim_in_pixel();
         {
-            let ((mut x0, mut x1), (mut y0, mut y1)) = bounds(self).unwrap_or(((0.0, 1.0), (0.0, 1.0)));
+            let ((mut x0, mut x1), (mut y0, mut y1)) =
+                bounds(self).unwrap_or(((0.0, 1.0), (0.0, 1.0)));
             if self.equal_aspect {
                 // Plot area is roughly (SIZE − label areas); widen the tighter axis.
-                let (w, h) = ((size.0.saturating_sub(100)).max(1) as f64, (size.1.saturating_sub(100)).max(1) as f64);
+                let (w, h) = (
+                    (size.0.saturating_sub(100)).max(1) as f64,
+                    (size.1.saturating_sub(100)).max(1) as f64,
+                );
                 let scale = ((x1 - x0) / w).max((y1 - y0) / h);
                 let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
                 (x0, x1) = (cx - scale * w / 2.0, cx + scale * w / 2.0);
@@ -148,16 +157,28 @@ impl Chart {
                     .map_err(|e| anyhow!("{e}"))?;
                 if let Some(&(cx, cy)) = a.outline.first() {
                     let n = a.outline.len() as f64;
-                    let (mx, my) = a.outline.iter().fold((0.0, 0.0), |s, p| (s.0 + p.0 / n, s.1 + p.1 / n));
+                    let (mx, my) = a
+                        .outline
+                        .iter()
+                        .fold((0.0, 0.0), |s, p| (s.0 + p.0 / n, s.1 + p.1 / n));
                     let _ = (cx, cy);
                     chart
-                        .draw_series(std::iter::once(Text::new(a.name.clone(), (mx, my), ("sans-serif", 13))))
+                        .draw_series(std::iter::once(Text::new(
+                            a.name.clone(),
+                            (mx, my),
+                            ("sans-serif", 13),
+                        )))
                         .map_err(|e| anyhow!("{e}"))?;
                 }
             }
             for (i, s) in self.series.iter().enumerate() {
                 let color = COLORS[s.color.unwrap_or(i) % COLORS.len()];
-                let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+                let pts: Vec<(f64, f64)> = s
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+                    .collect();
                 let style = color.stroke_width(2);
                 let drawn = if s.dashed {
                     chart.draw_series(DashedLineSeries::new(pts, 6, 4, style))
@@ -165,9 +186,9 @@ impl Chart {
                     chart.draw_series(LineSeries::new(pts, style))
                 }
                 .map_err(|e| anyhow!("{e}"))?;
-                drawn
-                    .label(&s.name)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                drawn.label(&s.name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                });
             }
             if !self.series.is_empty() {
                 chart
@@ -188,7 +209,9 @@ pub fn panels_to_svg(charts: &[Chart]) -> Result<String> {
     let mut svg = String::new();
     {
         let n = charts.len().max(1) as u32;
-        let root = SVGBackend::with_string(&mut svg, (if n == 1 { SIZE.0 } else { 600 * n }, SIZE.1)).into_drawing_area();
+        let root =
+            SVGBackend::with_string(&mut svg, (if n == 1 { SIZE.0 } else { 600 * n }, SIZE.1))
+                .into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
         let areas = root.split_evenly((1, n as usize));
         for (chart, area) in charts.iter().zip(areas.iter()) {

@@ -54,9 +54,19 @@ fn deg(x: f64) -> f64 {
 }
 
 /// Writes the whole result folder `out_dir/<name>/` atomically and returns it.
-pub fn write_run(out_dir: &Path, s: &Scenario, trace: &Trace, a: &Analysis, summary: &Summary) -> Result<PathBuf> {
+pub fn write_run(
+    out_dir: &Path,
+    s: &Scenario,
+    trace: &Trace,
+    a: &Analysis,
+    summary: &Summary,
+) -> Result<PathBuf> {
     let stage = StagedDir::new(out_dir, &s.name)?;
-    write_trace(std::io::BufWriter::new(std::fs::File::create(stage.path("trace.csv"))?), trace, Some(a))?;
+    write_trace(
+        std::io::BufWriter::new(std::fs::File::create(stage.path("trace.csv"))?),
+        trace,
+        Some(a),
+    )?;
     let mut w = csv::Writer::from_path(stage.path("summary.csv"))?;
     w.write_record(Summary::HEADER)?;
     w.write_record(summary.row())?;
@@ -64,14 +74,26 @@ pub fn write_run(out_dir: &Path, s: &Scenario, trace: &Trace, a: &Analysis, summ
 
     let samples = &trace.samples;
     let t: Vec<f64> = samples.iter().map(|x| x.t_s).collect();
-    let xy = |poses: &[crate::kinematics::Pose]| poses.iter().map(|p| (p.x_m, p.y_m)).collect::<Vec<_>>();
+    let xy = |poses: &[crate::kinematics::Pose]| {
+        poses.iter().map(|p| (p.x_m, p.y_m)).collect::<Vec<_>>()
+    };
     let mut paths = vec![
-        Series::new("physics (rapier)", samples.iter().map(|x| (x.kin.x_m, x.kin.y_m)).collect()),
-        Series::new("replay, eq. (1)/(3)/(5) with measured slip", xy(&a.replay.poses)).dashed(),
+        Series::new(
+            "physics (rapier)",
+            samples.iter().map(|x| (x.kin.x_m, x.kin.y_m)).collect(),
+        ),
+        Series::new(
+            "replay, eq. (1)/(3)/(5) with measured slip",
+            xy(&a.replay.poses),
+        )
+        .dashed(),
         Series::new("ideal dead reckoning, eq. (2)/(4)/(6)", xy(&a.ideal.poses)),
     ];
     if let Some(p) = &a.percentage {
-        paths.push(Series::new("percentage model α = kα γ, β = kβ γ", xy(&p.poses)));
+        paths.push(Series::new(
+            "percentage model α = kα γ, β = kβ γ",
+            xy(&p.poses),
+        ));
     }
     let charts = [
         (
@@ -92,10 +114,36 @@ pub fn write_run(out_dir: &Path, s: &Scenario, trace: &Trace, a: &Analysis, summ
                 x_label: "t (s)".into(),
                 y_label: "angle (deg) / μ × 10".into(),
                 series: vec![
-                    Series::new("α (deg)", samples.iter().map(|x| (x.t_s, deg(x.kin.alpha_rad))).collect()),
-                    Series::new("β (deg)", samples.iter().map(|x| (x.t_s, deg(x.kin.beta_rad))).collect()),
-                    Series::new("μ rear × 10", samples.iter().map(|x| (x.t_s, 5.0 * (x.wheels[2].mu + x.wheels[3].mu))).collect()).dashed(),
-                    Series::new("μ front × 10", samples.iter().map(|x| (x.t_s, 5.0 * (x.wheels[0].mu + x.wheels[1].mu))).collect()).dashed(),
+                    Series::new(
+                        "α (deg)",
+                        samples
+                            .iter()
+                            .map(|x| (x.t_s, deg(x.kin.alpha_rad)))
+                            .collect(),
+                    ),
+                    Series::new(
+                        "β (deg)",
+                        samples
+                            .iter()
+                            .map(|x| (x.t_s, deg(x.kin.beta_rad)))
+                            .collect(),
+                    ),
+                    Series::new(
+                        "μ rear × 10",
+                        samples
+                            .iter()
+                            .map(|x| (x.t_s, 5.0 * (x.wheels[2].mu + x.wheels[3].mu)))
+                            .collect(),
+                    )
+                    .dashed(),
+                    Series::new(
+                        "μ front × 10",
+                        samples
+                            .iter()
+                            .map(|x| (x.t_s, 5.0 * (x.wheels[0].mu + x.wheels[1].mu)))
+                            .collect(),
+                    )
+                    .dashed(),
                 ],
                 ..Default::default()
             },
@@ -106,11 +154,20 @@ pub fn write_run(out_dir: &Path, s: &Scenario, trace: &Trace, a: &Analysis, summ
                 title: "position error against the physics path (cf. paper Fig. 9, 13)".into(),
                 x_label: "t (s)".into(),
                 y_label: "error (m)".into(),
-                series: [Some(("replay", &a.replay)), Some(("ideal dead reckoning", &a.ideal)), a.percentage.as_ref().map(|p| ("percentage model", p))]
-                    .into_iter()
-                    .flatten()
-                    .map(|(n, m)| Series::new(n, t.iter().copied().zip(m.error_m.iter().copied()).collect()))
-                    .collect(),
+                series: [
+                    Some(("replay", &a.replay)),
+                    Some(("ideal dead reckoning", &a.ideal)),
+                    a.percentage.as_ref().map(|p| ("percentage model", p)),
+                ]
+                .into_iter()
+                .flatten()
+                .map(|(n, m)| {
+                    Series::new(
+                        n,
+                        t.iter().copied().zip(m.error_m.iter().copied()).collect(),
+                    )
+                })
+                .collect(),
                 ..Default::default()
             },
         ),
@@ -121,8 +178,22 @@ pub fn write_run(out_dir: &Path, s: &Scenario, trace: &Trace, a: &Analysis, summ
                 x_label: "t (s)".into(),
                 y_label: "k (fraction of γ)".into(),
                 series: vec![
-                    Series::new("kα = α/γ", samples.iter().filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians()).map(|x| (x.t_s, x.kin.alpha_rad / x.kin.gamma_rad)).collect()),
-                    Series::new("kβ = β/γ", samples.iter().filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians()).map(|x| (x.t_s, x.kin.beta_rad / x.kin.gamma_rad)).collect()),
+                    Series::new(
+                        "kα = α/γ",
+                        samples
+                            .iter()
+                            .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
+                            .map(|x| (x.t_s, x.kin.alpha_rad / x.kin.gamma_rad))
+                            .collect(),
+                    ),
+                    Series::new(
+                        "kβ = β/γ",
+                        samples
+                            .iter()
+                            .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
+                            .map(|x| (x.t_s, x.kin.beta_rad / x.kin.gamma_rad))
+                            .collect(),
+                    ),
                 ],
                 ..Default::default()
             },
@@ -136,16 +207,32 @@ pub fn write_run(out_dir: &Path, s: &Scenario, trace: &Trace, a: &Analysis, summ
 }
 
 fn cell(x: Option<f64>, digits: usize) -> String {
-    x.filter(|v| v.is_finite()).map_or("—".into(), |v| format!("{v:.digits$}"))
+    x.filter(|v| v.is_finite())
+        .map_or("—".into(), |v| format!("{v:.digits$}"))
 }
 
 /// The key figures as a plain-text table (for the terminal and report.md).
 pub fn key_figures(s: &Summary) -> Vec<(String, String)> {
     vec![
-        ("geometry / tyre".into(), format!("{} / {}", s.geometry, s.tyre)),
-        ("distance travelled".into(), format!("{:.2} m in {:.2} s", s.distance_m, s.duration_s)),
-        ("steady γ, V, a_y".into(), format!("{:.3}°, {:.3} m/s, {:.3} m/s²", s.steering_deg, s.v_mean_mps, s.lat_accel_mean_mps2)),
-        ("steady α, β".into(), format!("{:.4}°, {:.4}°", s.alpha_mean_deg, s.beta_mean_deg)),
+        (
+            "geometry / tyre".into(),
+            format!("{} / {}", s.geometry, s.tyre),
+        ),
+        (
+            "distance travelled".into(),
+            format!("{:.2} m in {:.2} s", s.distance_m, s.duration_s),
+        ),
+        (
+            "steady γ, V, a_y".into(),
+            format!(
+                "{:.3}°, {:.3} m/s, {:.3} m/s²",
+                s.steering_deg, s.v_mean_mps, s.lat_accel_mean_mps2
+            ),
+        ),
+        (
+            "steady α, β".into(),
+            format!("{:.4}°, {:.4}°", s.alpha_mean_deg, s.beta_mean_deg),
+        ),
         (
             "kα, kβ".into(),
             format!(
@@ -159,10 +246,22 @@ pub fn key_figures(s: &Summary) -> Vec<(String, String)> {
                 }
             ),
         ),
-        ("R ideal, R measured".into(), format!("{} m, {} m", cell(s.radius_ideal_m, 4), cell(s.radius_measured_m, 4))),
+        (
+            "R ideal, R measured".into(),
+            format!(
+                "{} m, {} m",
+                cell(s.radius_ideal_m, 4),
+                cell(s.radius_measured_m, 4)
+            ),
+        ),
         (
             "PER measured / predicted / percentage".into(),
-            format!("{} / {} / {}", cell(s.per_measured, 5), cell(s.per_predicted, 5), cell(s.per_percentage, 5)),
+            format!(
+                "{} / {} / {}",
+                cell(s.per_measured, 5),
+                cell(s.per_predicted, 5),
+                cell(s.per_percentage, 5)
+            ),
         ),
         (
             "final error: replay / ideal / percentage".into(),

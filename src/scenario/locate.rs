@@ -22,7 +22,10 @@ enum Frame {
 impl Frame {
     fn child_prefix(&self) -> String {
         match self {
-            Frame::Struct { prefix, key: Some(k) } => join(prefix, k),
+            Frame::Struct {
+                prefix,
+                key: Some(k),
+            } => join(prefix, k),
             Frame::Struct { prefix, key: None } => prefix.clone(),
             Frame::List { prefix, index } => format!("{prefix}[{index}]"),
         }
@@ -47,7 +50,10 @@ impl FieldPositions {
     pub fn scan(text: &str) -> Self {
         let chars: Vec<char> = text.chars().collect();
         let mut map = HashMap::new();
-        let mut stack = vec![Frame::Struct { prefix: String::new(), key: None }];
+        let mut stack = vec![Frame::Struct {
+            prefix: String::new(),
+            key: None,
+        }];
         let (mut i, mut line, mut col) = (0usize, 1usize, 1usize);
         let advance = |i: &mut usize, line: &mut usize, col: &mut usize, chars: &[char]| {
             if chars[*i] == '\n' {
@@ -127,7 +133,8 @@ impl FieldPositions {
                         j += 1;
                     }
                     let is_key = chars.get(j) == Some(&':') && chars.get(j + 1) != Some(&':');
-                    if let (true, Some(Frame::Struct { prefix, key })) = (is_key, stack.last_mut()) {
+                    if let (true, Some(Frame::Struct { prefix, key })) = (is_key, stack.last_mut())
+                    {
                         map.entry(join(prefix, &word)).or_insert(start);
                         *key = Some(word);
                     }
@@ -162,10 +169,19 @@ mod tests {
         let text = "Scenario(\n  name: \"a:b\", // x: 1\n  terrain: (default_mu: 0.8, patches: [\n    (name: \"g\", mu: 0.4),\n    (name: \"m\", mu: 0.2),\n  ]),\n)\n";
         let f = FieldPositions::scan(text);
         assert_eq!(f.find("name"), Position { line: 2, col: 3 });
-        assert_eq!(f.find("terrain.patches[1].mu"), Position { line: 5, col: 17 });
-        assert_eq!(f.find("terrain.patches[0].mu"), Position { line: 4, col: 17 });
+        assert_eq!(
+            f.find("terrain.patches[1].mu"),
+            Position { line: 5, col: 17 }
+        );
+        assert_eq!(
+            f.find("terrain.patches[0].mu"),
+            Position { line: 4, col: 17 }
+        );
         // A field the file leaves to its default points at its parent.
-        assert_eq!(f.find("terrain.patches[1].angle_deg"), Position { line: 5, col: 5 });
+        assert_eq!(
+            f.find("terrain.patches[1].angle_deg"),
+            Position { line: 5, col: 5 }
+        );
         assert_eq!(f.find("nothing.here"), Position { line: 1, col: 1 });
     }
 }

@@ -170,12 +170,16 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         col,
         message,
     };
-    let meta = std::fs::metadata(path).map_err(|e| err(1, 1, format!("cannot read the file: {e}")))?;
+    let meta =
+        std::fs::metadata(path).map_err(|e| err(1, 1, format!("cannot read the file: {e}")))?;
     if meta.len() > MAX_FILE_BYTES as u64 {
         return Err(err(
             1,
             1,
-            format!("file is {} bytes; a scenario may be at most {MAX_FILE_BYTES} bytes", meta.len()),
+            format!(
+                "file is {} bytes; a scenario may be at most {MAX_FILE_BYTES} bytes",
+                meta.len()
+            ),
         ));
     }
     let bytes = std::fs::read(path).map_err(|e| err(1, 1, format!("cannot read the file: {e}")))?;
@@ -185,7 +189,11 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
             let good = &bytes[..e.valid_up_to()];
             let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
             let col = good.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
-            return Err(err(line, col, "invalid UTF-8: a scenario must be UTF-8 text".into()));
+            return Err(err(
+                line,
+                col,
+                "invalid UTF-8: a scenario must be UTF-8 text".into(),
+            ));
         }
     };
     parse(text).map_err(|(line, col, message)| err(line, col, message))
@@ -193,7 +201,8 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
 
 /// Parses and checks scenario text; errors as (line, col, message).
 pub fn parse(text: &str) -> Result<Scenario, (usize, usize, String)> {
-    let options = ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
     let scenario: Scenario = options
         .from_str(text)
         .map_err(|e| (e.span.start.line, e.span.start.col, e.code.to_string()))?;
@@ -236,7 +245,10 @@ impl Scenario {
         let mut c = Checker { out: Vec::new() };
         let valid_name = !self.name.is_empty()
             && self.name.len() <= 100
-            && self.name.chars().all(|ch| ch.is_ascii_alphanumeric() || "_-.".contains(ch))
+            && self
+                .name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || "_-.".contains(ch))
             && !self.name.starts_with('.');
         if !valid_name {
             c.fail(
@@ -250,17 +262,40 @@ impl Scenario {
         c.range("duration_s", self.duration_s, 0.0, true, 86_400.0, " s");
         c.range("dt_s", self.dt_s, 0.0, true, 0.05, " s");
         if !(1..=16).contains(&self.substeps) {
-            c.fail("substeps", format!("substeps = {} is outside its valid range [1, 16]", self.substeps));
+            c.fail(
+                "substeps",
+                format!(
+                    "substeps = {} is outside its valid range [1, 16]",
+                    self.substeps
+                ),
+            );
         }
-        c.range("output_interval_s", self.output_interval_s, self.dt_s.max(0.0), false, self.duration_s.max(0.0), " s (dt_s to duration_s)");
+        c.range(
+            "output_interval_s",
+            self.output_interval_s,
+            self.dt_s.max(0.0),
+            false,
+            self.duration_s.max(0.0),
+            " s (dt_s to duration_s)",
+        );
         self.check_vehicle(&mut c);
         self.check_terrain(&mut c);
         self.check_driver(&mut c);
         self.check_start(&mut c);
         if let Some(s) = self.analysis.steady_after_s {
-            c.range("analysis.steady_after_s", s, 0.0, false, self.duration_s, " s (0 to duration_s)");
+            c.range(
+                "analysis.steady_after_s",
+                s,
+                0.0,
+                false,
+                self.duration_s,
+                " s (0 to duration_s)",
+            );
         }
-        for (p, k) in [("analysis.k_alpha", self.analysis.k_alpha), ("analysis.k_beta", self.analysis.k_beta)] {
+        for (p, k) in [
+            ("analysis.k_alpha", self.analysis.k_alpha),
+            ("analysis.k_beta", self.analysis.k_beta),
+        ] {
             if let Some(k) = k {
                 c.range(p, k, -2.0, false, 2.0, " (fraction of γ)");
             }
@@ -287,7 +322,14 @@ impl Scenario {
         let l = v.geometry.length_m();
         match v.geometry {
             Geometry::Ackermann { wheelbase_m } | Geometry::Explicit { wheelbase_m } => {
-                c.range("vehicle.geometry.wheelbase_m", wheelbase_m, 0.1, false, 50.0, " m");
+                c.range(
+                    "vehicle.geometry.wheelbase_m",
+                    wheelbase_m,
+                    0.1,
+                    false,
+                    50.0,
+                    " m",
+                );
             }
             Geometry::Articulated { l1_m, l2_m } => {
                 c.range("vehicle.geometry.l1_m", l1_m, 0.05, false, 25.0, " m");
@@ -295,17 +337,51 @@ impl Scenario {
             }
         }
         c.range("vehicle.track_m", v.track_m, 0.1, false, 10.0, " m");
-        let body = |c: &mut Checker, path: &str, b: &Option<BodySpec>, axle_to_far_end: f64| match b {
-            None => c.fail(path, format!("{path} is missing: required for the {} geometry", v.geometry.name())),
+        let body = |c: &mut Checker, path: &str, b: &Option<BodySpec>, axle_to_far_end: f64| match b
+        {
+            None => c.fail(
+                path,
+                format!(
+                    "{path} is missing: required for the {} geometry",
+                    v.geometry.name()
+                ),
+            ),
             Some(b) => {
-                c.range(&format!("{path}.mass_kg"), b.mass_kg, 0.0, true, 1.0e6, " kg");
-                c.range(&format!("{path}.yaw_inertia_kgm2"), b.yaw_inertia_kgm2, 0.0, true, 1.0e8, " kg·m²");
-                c.range(&format!("{path}.cg_from_axle_m"), b.cg_from_axle_m, 0.0, false, axle_to_far_end, " m");
+                c.range(
+                    &format!("{path}.mass_kg"),
+                    b.mass_kg,
+                    0.0,
+                    true,
+                    1.0e6,
+                    " kg",
+                );
+                c.range(
+                    &format!("{path}.yaw_inertia_kgm2"),
+                    b.yaw_inertia_kgm2,
+                    0.0,
+                    true,
+                    1.0e8,
+                    " kg·m²",
+                );
+                c.range(
+                    &format!("{path}.cg_from_axle_m"),
+                    b.cg_from_axle_m,
+                    0.0,
+                    false,
+                    axle_to_far_end,
+                    " m",
+                );
             }
         };
         let extra = |c: &mut Checker, path: &str, b: &Option<BodySpec>| {
             if b.is_some() {
-                c.fail(path, format!("{path} is not used by the {} geometry: remove it", v.geometry.name()));
+                c.fail(
+                    path,
+                    format!(
+                        "{path} is not used by the {} geometry: remove it",
+                        v.geometry.name()
+                    ),
+                );
             }
         };
         match v.geometry {
@@ -314,9 +390,30 @@ impl Scenario {
                 body(c, "vehicle.front_frame", &v.front_frame, l1_m);
                 body(c, "vehicle.rear_frame", &v.rear_frame, l2_m);
                 let a = v.articulation;
-                c.range("vehicle.articulation.stiffness_nm_per_rad", a.stiffness_nm_per_rad, 0.0, true, 1e10, " N·m/rad");
-                c.range("vehicle.articulation.damping_nms_per_rad", a.damping_nms_per_rad, 0.0, false, 1e10, " N·m·s/rad");
-                c.range("vehicle.articulation.max_torque_nm", a.max_torque_nm, 0.0, true, 1e9, " N·m");
+                c.range(
+                    "vehicle.articulation.stiffness_nm_per_rad",
+                    a.stiffness_nm_per_rad,
+                    0.0,
+                    true,
+                    1e10,
+                    " N·m/rad",
+                );
+                c.range(
+                    "vehicle.articulation.damping_nms_per_rad",
+                    a.damping_nms_per_rad,
+                    0.0,
+                    false,
+                    1e10,
+                    " N·m·s/rad",
+                );
+                c.range(
+                    "vehicle.articulation.max_torque_nm",
+                    a.max_torque_nm,
+                    0.0,
+                    true,
+                    1e9,
+                    " N·m",
+                );
             }
             _ => {
                 body(c, "vehicle.body", &v.body, l);
@@ -325,10 +422,25 @@ impl Scenario {
             }
         }
         c.range("vehicle.cg_height_m", v.cg_height_m, 0.0, false, 5.0, " m");
-        for (path, t) in [("vehicle.front_tyre", &v.front_tyre), ("vehicle.rear_tyre", &v.rear_tyre)] {
+        for (path, t) in [
+            ("vehicle.front_tyre", &v.front_tyre),
+            ("vehicle.rear_tyre", &v.rear_tyre),
+        ] {
             match *t {
-                TyreModel::Linear { cornering_stiffness_n_per_rad: k } | TyreModel::Fiala { cornering_stiffness_n_per_rad: k } => {
-                    c.range(&format!("{path}.cornering_stiffness_n_per_rad"), k, 0.0, true, 1.0e7, " N/rad");
+                TyreModel::Linear {
+                    cornering_stiffness_n_per_rad: k,
+                }
+                | TyreModel::Fiala {
+                    cornering_stiffness_n_per_rad: k,
+                } => {
+                    c.range(
+                        &format!("{path}.cornering_stiffness_n_per_rad"),
+                        k,
+                        0.0,
+                        true,
+                        1.0e7,
+                        " N/rad",
+                    );
                 }
                 TyreModel::MagicFormula { b, c: shape, e } => {
                     c.range(&format!("{path}.b"), b, 0.0, true, 100.0, " 1/rad");
@@ -337,19 +449,64 @@ impl Scenario {
                 }
             }
         }
-        c.range("vehicle.max_drive_force_n", v.max_drive_force_n, 0.0, true, 1.0e7, " N");
-        c.range("vehicle.max_steering_deg", v.max_steering_deg, 0.0, true, 60.0, " deg");
-        c.range("vehicle.steering_rate_degps", v.steering_rate_degps, 0.0, true, 360.0, " deg/s");
-        c.range("vehicle.min_slip_speed_mps", v.min_slip_speed_mps, 0.01, false, 5.0, " m/s");
-        c.range("vehicle.rolling_resistance", v.rolling_resistance, 0.0, false, 0.5, "");
+        c.range(
+            "vehicle.max_drive_force_n",
+            v.max_drive_force_n,
+            0.0,
+            true,
+            1.0e7,
+            " N",
+        );
+        c.range(
+            "vehicle.max_steering_deg",
+            v.max_steering_deg,
+            0.0,
+            true,
+            60.0,
+            " deg",
+        );
+        c.range(
+            "vehicle.steering_rate_degps",
+            v.steering_rate_degps,
+            0.0,
+            true,
+            360.0,
+            " deg/s",
+        );
+        c.range(
+            "vehicle.min_slip_speed_mps",
+            v.min_slip_speed_mps,
+            0.01,
+            false,
+            5.0,
+            " m/s",
+        );
+        c.range(
+            "vehicle.rolling_resistance",
+            v.rolling_resistance,
+            0.0,
+            false,
+            0.5,
+            "",
+        );
     }
 
     fn check_terrain(&self, c: &mut Checker) {
-        c.range("terrain.default_mu", self.terrain.default_mu, 0.0, true, 2.0, "");
+        c.range(
+            "terrain.default_mu",
+            self.terrain.default_mu,
+            0.0,
+            true,
+            2.0,
+            "",
+        );
         for (i, p) in self.terrain.patches.iter().enumerate() {
             let at = |f: &str| format!("terrain.patches[{i}].{f}");
             if p.name.trim().is_empty() {
-                c.fail(&at("name"), format!("{} is empty: give the patch a name", at("name")));
+                c.fail(
+                    &at("name"),
+                    format!("{} is empty: give the patch a name", at("name")),
+                );
             }
             c.range(&at("mu"), p.mu, 0.0, true, 2.0, "");
             c.range(&at("x_m"), p.x_m, -1e6, false, 1e6, " m");
@@ -360,9 +517,13 @@ impl Scenario {
                     c.range(&at("shape.width_m"), *width_m, 0.0, true, 1e6, " m");
                     c.range(&at("shape.height_m"), *height_m, 0.0, true, 1e6, " m");
                 }
-                PatchShape::Circle { radius_m } => c.range(&at("shape.radius_m"), *radius_m, 0.0, true, 1e6, " m"),
+                PatchShape::Circle { radius_m } => {
+                    c.range(&at("shape.radius_m"), *radius_m, 0.0, true, 1e6, " m")
+                }
                 PatchShape::Polygon { points } => {
-                    let finite = points.iter().all(|(x, y)| x.is_finite() && y.is_finite() && x.abs() <= 1e6 && y.abs() <= 1e6);
+                    let finite = points.iter().all(|(x, y)| {
+                        x.is_finite() && y.is_finite() && x.abs() <= 1e6 && y.abs() <= 1e6
+                    });
                     if !finite || !is_convex(points) {
                         c.fail(
                             &at("shape.points"),
@@ -382,7 +543,12 @@ impl Scenario {
             }
         };
         let times = |c: &mut Checker, path: &str, pts: &[(f64, f64)]| {
-            if pts.is_empty() || pts.windows(2).any(|w| !(w[1].0 > w[0].0)) || pts.iter().any(|p| !p.0.is_finite() || p.0 < 0.0) {
+            if pts.is_empty()
+                || pts
+                    .windows(2)
+                    .any(|w| w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater))
+                || pts.iter().any(|p| !p.0.is_finite() || p.0 < 0.0)
+            {
                 c.fail(path, format!("{path} must list at least one (t_s, value) point with finite times >= 0 s, strictly increasing"));
             }
         };
@@ -405,16 +571,38 @@ impl Scenario {
                 }
             }
             SteeringSpec::PurePursuit { path, lookahead_m } => {
-                c.range("driver.steering.lookahead_m", *lookahead_m, 0.0, true, 1e3, " m");
+                c.range(
+                    "driver.steering.lookahead_m",
+                    *lookahead_m,
+                    0.0,
+                    true,
+                    1e3,
+                    " m",
+                );
                 match path {
-                    PathSpec::Circle { x_m, y_m, radius_m, .. } => {
+                    PathSpec::Circle {
+                        x_m, y_m, radius_m, ..
+                    } => {
                         c.range("driver.steering.path.x_m", *x_m, -1e6, false, 1e6, " m");
                         c.range("driver.steering.path.y_m", *y_m, -1e6, false, 1e6, " m");
-                        c.range("driver.steering.path.radius_m", *radius_m, 0.0, true, 1e5, " m");
+                        c.range(
+                            "driver.steering.path.radius_m",
+                            *radius_m,
+                            0.0,
+                            true,
+                            1e5,
+                            " m",
+                        );
                     }
                     PathSpec::Polyline(pts) => {
-                        if pts.len() < 2 || pts.iter().any(|(x, y)| !x.is_finite() || !y.is_finite()) {
-                            c.fail("driver.steering.path", "driver.steering.path polyline needs at least 2 finite points (m)".into());
+                        if pts.len() < 2
+                            || pts.iter().any(|(x, y)| !x.is_finite() || !y.is_finite())
+                        {
+                            c.fail(
+                                "driver.steering.path",
+                                "driver.steering.path polyline needs at least 2 finite points (m)"
+                                    .into(),
+                            );
                         }
                     }
                 }
@@ -435,13 +623,27 @@ impl Scenario {
         let s = &self.start;
         c.range("start.x_m", s.x_m, -1e6, false, 1e6, " m");
         c.range("start.y_m", s.y_m, -1e6, false, 1e6, " m");
-        c.range("start.heading_deg", s.heading_deg, -360.0, false, 360.0, " deg");
+        c.range(
+            "start.heading_deg",
+            s.heading_deg,
+            -360.0,
+            false,
+            360.0,
+            " deg",
+        );
         if let Some(v) = s.speed_mps {
             c.range("start.speed_mps", v, -30.0, false, 30.0, " m/s");
         }
         if let Some(g) = s.gamma_deg {
             let lock = self.vehicle.max_steering_deg;
-            c.range("start.gamma_deg", g, -lock, false, lock, " deg (the steering lock)");
+            c.range(
+                "start.gamma_deg",
+                g,
+                -lock,
+                false,
+                lock,
+                " deg (the steering lock)",
+            );
         }
     }
 
@@ -460,17 +662,24 @@ impl Scenario {
             .map(|p| p.mu)
             .fold(self.terrain.default_mu, f64::max);
         let wheels = v.wheels();
-        let stiff = |i: usize| wheels[i].tyre.cornering_stiffness_n_per_rad(wheels[i].fz_static_n, mu);
+        let stiff = |i: usize| {
+            wheels[i]
+                .tyre
+                .cornering_stiffness_n_per_rad(wheels[i].fz_static_n, mu)
+        };
         let (cf, cr) = (2.0 * stiff(0), 2.0 * stiff(2));
         let l = v.geometry.length_m();
         let tau = |b: &BodySpec, c_near: f64, x_near: f64, c_far: f64, x_far: f64| {
             let lat = b.mass_kg * vmin / (c_near + c_far);
-            let yaw = b.yaw_inertia_kgm2 * vmin / (c_near * x_near * x_near + c_far * x_far * x_far);
+            let yaw =
+                b.yaw_inertia_kgm2 * vmin / (c_near * x_near * x_near + c_far * x_far * x_far);
             lat.min(yaw)
         };
         match (v.body, v.front_frame, v.rear_frame) {
             (Some(b), _, _) => tau(&b, cr, b.cg_from_axle_m, cf, l - b.cg_from_axle_m),
-            (None, Some(f), Some(r)) => tau(&f, cf, f.cg_from_axle_m, 0.0, 0.0).min(tau(&r, cr, r.cg_from_axle_m, 0.0, 0.0)),
+            (None, Some(f), Some(r)) => {
+                tau(&f, cf, f.cg_from_axle_m, 0.0, 0.0).min(tau(&r, cr, r.cg_from_axle_m, 0.0, 0.0))
+            }
             _ => f64::INFINITY,
         }
         .max(0.0)
@@ -488,11 +697,14 @@ impl Scenario {
 
     /// Builds the terrain (patches already checked).
     pub fn build_terrain(&self) -> Terrain {
-        Terrain::new(self.terrain.default_mu, &self.terrain.patches).expect("patches were checked convex")
+        Terrain::new(self.terrain.default_mu, &self.terrain.patches)
+            .expect("patches were checked convex")
     }
 
     /// Steady-part start (s).
     pub fn steady_after_s(&self) -> f64 {
-        self.analysis.steady_after_s.unwrap_or(self.duration_s / 2.0)
+        self.analysis
+            .steady_after_s
+            .unwrap_or(self.duration_s / 2.0)
     }
 }

@@ -1,0 +1,277 @@
+//! The binary, run as a user runs it, in a temporary folder.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+fn cosim() -> Command {
+    Command::cargo_bin("cosim").unwrap()
+}
+
+fn scenarios() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+            .collect();
+    v.sort();
+    v
+}
+
+fn read_summary(path: &Path) -> std::collections::HashMap<String, String> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let header = r.headers().unwrap().clone();
+    let row = r.records().next().unwrap().unwrap();
+    header
+        .iter()
+        .map(str::to_string)
+        .zip(row.iter().map(str::to_string))
+        .collect()
+}
+
+/// Every file in scenarios/ passes `cosim check`.
+#[test]
+fn every_scenario_checks() {
+    for f in scenarios() {
+        cosim().arg("check").arg(&f).assert().success();
+    }
+}
+
+/// Every scenario runs, writes its folder, and meets the co-simulation
+/// acceptance: the replay of the measured slip through eq. (1)/(3)/(5)
+/// reproduces the physics path to 0.1 % of the distance travelled, and in a
+/// steady turn PER measured and PER predicted from the measured mean slip
+/// agree to 1e-3.
+#[test]
+fn every_scenario_runs_and_its_replay_reproduces_the_physics() {
+    let out = tempfile::tempdir().unwrap();
+    for f in scenarios() {
+        cosim()
+            .arg("run")
+            .arg(&f)
+            .arg("-o")
+            .arg(out.path())
+            .assert()
+            .success();
+        let name = f.file_stem().unwrap().to_str().unwrap();
+        let dir = out.path().join(name);
+        for file in [
+            "trace.csv",
+            "summary.csv",
+            "report.md",
+            "paths.svg",
+            "slip.svg",
+            "errors.svg",
+            "k.svg",
+        ] {
+            assert!(dir.join(file).is_file(), "{name}: {file} missing");
+        }
+        let s = read_summary(&dir.join("summary.csv"));
+        let num = |k: &str| {
+            s[k].parse::<f64>()
+                .unwrap_or_else(|_| panic!("{name}: {k} = {:?}", s[k]))
+        };
+        let ratio = num("replay_final_error_m") / num("distance_m");
+        assert!(
+            ratio < 1e-3,
+            "{name}: replay error {ratio:.2e} of the distance"
+        );
+        if name.starts_with("paper_turn") || name == "mine_turn" {
+            let (m, p) = (num("per_measured"), num("per_predicted"));
+            assert!(
+                (m - p).abs() < 1e-3,
+                "{name}: PER measured {m} vs predicted {p}"
+            );
+        }
+        let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+        assert!(
+            !trace.contains("NaN") && !trace.contains("inf"),
+            "{name}: non-finite value in trace.csv"
+        );
+    }
+}
+
+/// Two runs of a scenario give byte-identical trace.csv.
+#[test]
+fn runs_are_deterministic() {
+    let f = &scenarios()[0];
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    for d in [&a, &b] {
+        cosim()
+            .arg("run")
+            .arg(f)
+            .arg("-o")
+            .arg(d.path())
+            .assert()
+            .success();
+    }
+    let name = f.file_stem().unwrap();
+    let ta = std::fs::read(a.path().join(name).join("trace.csv")).unwrap();
+    let tb = std::fs::read(b.path().join(name).join("trace.csv")).unwrap();
+    assert!(ta == tb, "trace.csv differs between two runs");
+}
+
+/// A physically impossible scenario: exit 2 and one line naming the file,
+/// line, column, field and valid range.
+#[test]
+fn negative_mass_is_reported_with_its_position_and_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron"),
+    )
+    .unwrap();
+    let bad = src.replace("mass_kg: 400.0", "mass_kg: -400.0");
+    let path = dir.path().join("bad.ron");
+    std::fs::write(&path, &bad).unwrap();
+    let line = bad
+        .lines()
+        .position(|l| l.contains("mass_kg: -400.0"))
+        .unwrap()
+        + 1;
+    let col = bad.lines().nth(line - 1).unwrap().find("mass_kg").unwrap() + 1;
+    let out = cosim()
+        .arg("check")
+        .arg(&path)
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
+    let msg = String::from_utf8(out).unwrap();
+    let expected = format!(
+        "{}:{line}:{col}: vehicle.body.mass_kg = -400 is outside its valid range (0, 1000000] kg",
+        path.display()
+    );
+    assert!(msg.contains(&expected), "got: {msg}\nexpected: {expected}");
+    assert_eq!(msg.trim().lines().count(), 1, "one message: {msg}");
+    // `run` refuses the same file the same way.
+    cosim()
+        .arg("run")
+        .arg(&path)
+        .arg("-o")
+        .arg(dir.path())
+        .assert()
+        .code(2);
+}
+
+/// A syntax error is located by the parser.
+#[test]
+fn syntax_error_is_located() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.ron");
+    std::fs::write(&path, "Scenario(\n  name: \"x\",\n  duration_s: ,\n)").unwrap();
+    let out = cosim()
+        .arg("check")
+        .arg(&path)
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
+    let msg = String::from_utf8(out).unwrap();
+    assert!(msg.contains(&format!("{}:3:", path.display())), "{msg}");
+}
+
+/// `cosim per` at one point prints the paper's value; an undefined single
+/// point exits 2; in a grid an undefined point is an empty cell with a note.
+#[test]
+fn per_command() {
+    let out = cosim()
+        .args([
+            "per",
+            "--geometry",
+            "ackermann",
+            "--radius",
+            "3",
+            "--length",
+            "2",
+            "--k-alpha",
+            "0.6619",
+            "--k-beta",
+            "0.1662",
+        ])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.starts_with(
+        "geometry,radius_m,length_m,length_ratio,steering_deg,k_alpha,k_beta,per,note"
+    ));
+    // Eq. (7) by hand at γ = atan(2/3): 1 − cos(γ(kβ−1)) sin γ / (cos γ sin(γ(1+kα−kβ))).
+    let g = (2.0f64 / 3.0).atan();
+    let expected = 1.0
+        - (g * (0.1662 - 1.0)).cos() * g.sin() / (g.cos() * (g * (1.0 + 0.6619 - 0.1662)).sin());
+    let per: f64 = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(7)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((per - expected).abs() < 1e-8, "{per} vs {expected}");
+
+    // k_β − k_α = 1: sin(γ + α − β) = 0 at every γ.
+    cosim()
+        .args([
+            "per",
+            "--geometry",
+            "ackermann",
+            "--steering-deg",
+            "10",
+            "--k-alpha",
+            "0",
+            "--k-beta",
+            "1",
+        ])
+        .assert()
+        .code(2);
+    let out = cosim()
+        .args([
+            "per",
+            "--geometry",
+            "explicit",
+            "--radius",
+            "0.5,3",
+            "--length",
+            "2",
+            "--k-alpha",
+            "0.1",
+            "--k-beta",
+            "0.2",
+        ])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    let first = text.lines().nth(1).unwrap();
+    assert!(
+        first.contains(",,") && first.contains("no steering angle"),
+        "{first}"
+    );
+    assert!(!text.contains("NaN") && !text.contains("inf"));
+}
+
+/// `cosim paper` writes a CSV and an SVG per figure and paper.md.
+#[test]
+fn paper_command_writes_every_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let figs = dir.path().join("paper");
+    cosim().arg("paper").arg("-o").arg(&figs).assert().success();
+    for n in [4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
+        for ext in ["csv", "svg"] {
+            assert!(
+                figs.join(format!("fig{n:02}.{ext}")).is_file(),
+                "fig{n:02}.{ext}"
+            );
+        }
+    }
+    let md = std::fs::read_to_string(dir.path().join("paper.md")).unwrap();
+    assert!(md.contains("33.69"));
+}

@@ -1,0 +1,78 @@
+//! Shared helpers of the integration tests.
+#![allow(dead_code)]
+
+use cosim::analysis::steady_part;
+use cosim::physics::Sample;
+use cosim::scenario::{parse, Scenario};
+
+/// Parses scenario text, panicking with the located message on error.
+pub fn scenario(text: &str) -> Scenario {
+    parse(text).unwrap_or_else(|(l, c, m)| panic!("{l}:{c}: {m}\n{text}"))
+}
+
+/// Means over the steady part.
+pub struct Steady {
+    pub alpha_rad: f64,
+    pub beta_rad: f64,
+    pub gamma_rad: f64,
+    pub v_mps: f64,
+    pub yaw_rate_radps: f64,
+    pub lat_accel_mps2: f64,
+}
+
+impl Steady {
+    /// Radius of the rear-axle midpoint's path, V / θ̇ (m).
+    pub fn radius_m(&self) -> f64 {
+        self.v_mps / self.yaw_rate_radps
+    }
+}
+
+pub fn steady(samples: &[Sample], after_s: f64) -> Steady {
+    let s = steady_part(samples, after_s);
+    let n = s.len() as f64;
+    let m = |f: &dyn Fn(&Sample) -> f64| s.iter().map(f).sum::<f64>() / n;
+    Steady {
+        alpha_rad: m(&|x| x.kin.alpha_rad),
+        beta_rad: m(&|x| x.kin.beta_rad),
+        gamma_rad: m(&|x| x.kin.gamma_rad),
+        v_mps: m(&|x| x.kin.v_mps),
+        yaw_rate_radps: m(&|x| x.kin.yaw_rate_radps),
+        lat_accel_mps2: m(&|x| x.lat_accel_mps2),
+    }
+}
+
+/// A mid-size car (Gillespie's example proportions) with linear tyres and no
+/// load transfer, steered at a fixed γ, for the steady-state tests.
+/// `geometry` is a RON geometry; `bodies` the RON body fields;
+/// `tyres_n_per_rad` the front and rear per-tyre cornering stiffness.
+pub fn linear_vehicle(
+    geometry: &str,
+    bodies: &str,
+    drive: &str,
+    tyres_n_per_rad: (f64, f64),
+    steering: &str,
+    speed: f64,
+    dt: f64,
+) -> String {
+    let (cf, cr) = tyres_n_per_rad;
+    format!(
+        r#"Scenario(
+    name: "steady",
+    duration_s: 30.0,
+    dt_s: {dt},
+    output_interval_s: 0.01,
+    vehicle: (
+        geometry: {geometry},
+        track_m: 1.5,
+        {bodies}
+        front_tyre: Linear(cornering_stiffness_n_per_rad: {cf}),
+        rear_tyre: Linear(cornering_stiffness_n_per_rad: {cr}),
+        drive: {drive},
+        max_drive_force_n: 8000.0,
+        max_steering_deg: 40.0,
+    ),
+    terrain: (default_mu: 1.0),
+    driver: (steering: {steering}, speed: Constant({speed})),
+)"#
+    )
+}
