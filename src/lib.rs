@@ -24,6 +24,7 @@ pub mod physics;
 pub mod report;
 pub mod scenario;
 pub mod simulate;
+pub mod sweep;
 
 /// The one precision of cosim: trajectory errors of millimetres over
 /// hundreds of metres need f64.

@@ -99,3 +99,51 @@ pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
         patch_names,
     })
 }
+
+/// A run that could not be completed.
+#[derive(Debug)]
+pub enum RunFailure {
+    /// The physics diverged; the samples before the fault are kept.
+    Diverged(Box<PartialRun>),
+    /// The analysis met a singular point of the paper's model.
+    Analysis(String),
+}
+
+impl std::fmt::Display for RunFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Diverged(p) => write!(f, "{}", p.error),
+            Self::Analysis(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+/// A simulated and analysed run.
+pub struct Outcome {
+    /// The trace.
+    pub trace: Trace,
+    /// Its analysis.
+    pub analysis: crate::analysis::Analysis,
+    /// Its summary row.
+    pub summary: crate::report::summary::Summary,
+}
+
+/// Simulates `s` and analyses the trace: the whole of a run but its files.
+pub fn run_and_analyse(s: &Scenario) -> Result<Outcome, RunFailure> {
+    let trace = simulate(s).map_err(RunFailure::Diverged)?;
+    let analysis = crate::analysis::analyse(
+        &s.vehicle.geometry,
+        &trace.samples,
+        s.steady_after_s(),
+        s.analysis.k_alpha,
+        s.analysis.k_beta,
+    )
+    .map_err(|(i, e)| RunFailure::Analysis(format!("analysis failed at sample {i}: {e}")))?;
+    let duration = trace.samples.last().map_or(0.0, |x| x.t_s);
+    let summary = crate::report::summary::Summary::new(s, &analysis, duration);
+    Ok(Outcome {
+        trace,
+        analysis,
+        summary,
+    })
+}

@@ -4,6 +4,7 @@ pub mod check;
 pub mod paper;
 pub mod per;
 pub mod run;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -32,6 +33,10 @@ pub enum Command {
     Check(check::Args),
     /// Run a scenario: physics, co-simulation analysis, report.
     Run(run::Args),
+    /// Run a parameter sweep in parallel (optionally one shard of it).
+    Sweep(sweep::Args),
+    /// Join the shard outputs of a sweep into one runs.csv.
+    Merge(sweep::MergeArgs),
 }
 
 /// Dispatches a parsed command line.
@@ -41,6 +46,8 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Paper(a) => paper::run(a),
         Command::Check(a) => check::run(a),
         Command::Run(a) => run::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Merge(a) => sweep::merge(a),
     }
 }
 

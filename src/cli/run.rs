@@ -4,11 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::analysis::analyse;
 use crate::report::run_report::{key_figures, write_run};
-use crate::report::summary::Summary;
 use crate::scenario;
-use crate::simulate::simulate;
+use crate::simulate::{run_and_analyse, RunFailure};
 
 /// Arguments of `cosim run`.
 #[derive(Debug, clap::Args)]
@@ -24,9 +22,11 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
     let s = scenario::load(&args.file)?;
-    let trace = match simulate(&s) {
-        Ok(t) => t,
-        Err(partial) => {
+    let outcome = match run_and_analyse(&s) {
+        Ok(o) => o,
+        Err(RunFailure::Diverged(partial)) => {
+            std::fs::create_dir_all(&args.out)
+                .with_context(|| format!("creating {}", args.out.display()))?;
             let path = args.out.join(format!("{}.partial-trace.csv", s.name));
             let file = std::fs::File::create(&path)
                 .with_context(|| format!("writing {}", path.display()))?;
@@ -43,21 +43,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 )
             });
         }
+        Err(e) => anyhow::bail!("{}: {e}", args.file.display()),
     };
     let sim_s = t0.elapsed().as_secs_f64();
-    let analysis = analyse(
-        &s.vehicle.geometry,
-        &trace.samples,
-        s.steady_after_s(),
-        s.analysis.k_alpha,
-        s.analysis.k_beta,
-    )
-    .map_err(|(i, e)| anyhow::anyhow!("analysis failed at sample {i}: {e}"))?;
-    let duration = trace.samples.last().map_or(0.0, |x| x.t_s);
-    let summary = Summary::new(&s, &analysis, duration);
-    let dir = write_run(&args.out, &s, &trace, &analysis, &summary)?;
+    let dir = write_run(
+        &args.out,
+        &s,
+        &outcome.trace,
+        &outcome.analysis,
+        &outcome.summary,
+    )?;
     println!("{} → {}", s.name, dir.display());
-    let figures = key_figures(&summary);
+    let figures = key_figures(&outcome.summary);
     let width = figures
         .iter()
         .map(|(k, _)| k.chars().count())
@@ -67,9 +64,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("  {k:<width$}  {v}");
     }
     println!(
-        "  {:<width$}  {:.2} s ({:.0} steps/s of physics)",
+        "  {:<width$}  {:.2} s (simulation and analysis {:.2} s, {:.0} steps/s)",
         "wall clock",
         t0.elapsed().as_secs_f64(),
+        sim_s,
         s.steps() as f64 / sim_s
     );
     Ok(())

@@ -241,9 +241,10 @@ impl SteeringCommand {
     }
 }
 
-/// PI speed controller on the rear-axle-midpoint speed, gains expressed as
-/// accelerations so that they suit any mass: F = m (k_p e + k_i ∫e), clamped
-/// to the drive-force limit, with the integral frozen while saturated (anti-windup).
+/// PI speed controller on the rear-axle-midpoint speed with feed-forward of
+/// the target's acceleration, gains expressed as accelerations so that they
+/// suit any mass: F = m (a_target + k_p e + k_i ∫e), clamped to the
+/// drive-force limit, with the integral frozen while saturated (anti-windup).
 #[derive(Debug, Clone)]
 pub struct SpeedController {
     /// Proportional gain (1/s), default 2.
@@ -264,18 +265,20 @@ impl Default for SpeedController {
 }
 
 impl SpeedController {
-    /// Drive force (N) for the error `target − v` (m/s) over a step of `dt_s`.
+    /// Drive force (N) towards `target` (speed m/s, acceleration m/s²) from
+    /// speed `v_mps` over a step of `dt_s`.
     pub fn force_n(
         &mut self,
-        target_mps: f64,
+        target: (f64, f64),
         v_mps: f64,
         mass_kg: f64,
         max_force_n: f64,
         dt_s: f64,
     ) -> f64 {
+        let (target_mps, target_accel_mps2) = target;
         let e = target_mps - v_mps;
         let trial = self.integral_m + e * dt_s;
-        let f = mass_kg * (self.kp_per_s * e + self.ki_per_s2 * trial);
+        let f = mass_kg * (target_accel_mps2 + self.kp_per_s * e + self.ki_per_s2 * trial);
         if f.abs() <= max_force_n {
             self.integral_m = trial;
             f

@@ -161,10 +161,17 @@ impl Simulation {
         )
     }
 
-    fn target_speed(&self) -> f64 {
+    /// Target speed (m/s) and its rate over the coming step (m/s²).
+    fn target_speed(&self) -> (f64, f64) {
         match &self.speed {
-            SpeedSpec::Constant(v) => *v,
-            SpeedSpec::Profile(p) => interpolate(p, self.t_s),
+            SpeedSpec::Constant(v) => (*v, 0.0),
+            SpeedSpec::Profile(p) => {
+                let now = interpolate(p, self.t_s);
+                (
+                    now,
+                    (interpolate(p, self.t_s + self.dt_s) - now) / self.dt_s,
+                )
+            }
         }
     }
 
@@ -286,7 +293,7 @@ impl Simulation {
             kin,
             lat_accel_mps2: lat_accel,
             drive_force_n: drive,
-            target_speed_mps: target,
+            target_speed_mps: target.0,
             wheels,
         };
         self.world.step();

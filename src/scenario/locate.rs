@@ -40,16 +40,57 @@ fn join(prefix: &str, key: &str) -> String {
     }
 }
 
+/// Where a key stands and where its value lies (char offsets, end exclusive).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Entry {
+    pos: Position,
+    value: (usize, usize),
+}
+
 /// Positions of the keys of a RON text, by path.
 pub struct FieldPositions {
-    map: HashMap<String, Position>,
+    map: HashMap<String, Entry>,
+    /// Offset just after the opening parenthesis of each struct, by path.
+    opens: HashMap<String, usize>,
+}
+
+/// End (exclusive) of the value starting at `start`: the first `,` or closing
+/// bracket at depth 0, or a comment, with trailing whitespace trimmed.
+fn value_end(chars: &[char], start: usize) -> usize {
+    let (mut i, mut depth) = (start, 0i32);
+    while i < chars.len() {
+        match chars[i] {
+            '"' => {
+                i += 1;
+                while i < chars.len() && chars[i] != '"' {
+                    if chars[i] == '\\' {
+                        i += 1;
+                    }
+                    i += 1;
+                }
+            }
+            '/' if depth == 0 && matches!(chars.get(i + 1), Some('/') | Some('*')) => break,
+            '(' | '[' | '{' => depth += 1,
+            ')' | ']' | '}' if depth == 0 => break,
+            ')' | ']' | '}' => depth -= 1,
+            ',' if depth == 0 => break,
+            _ => {}
+        }
+        i += 1;
+    }
+    let mut end = i.min(chars.len());
+    while end > start && chars[end - 1].is_whitespace() {
+        end -= 1;
+    }
+    end
 }
 
 impl FieldPositions {
     /// Scans `text`. Malformed text yields whatever was found before the fault.
     pub fn scan(text: &str) -> Self {
         let chars: Vec<char> = text.chars().collect();
-        let mut map = HashMap::new();
+        let mut map: HashMap<String, Entry> = HashMap::new();
+        let mut opens: HashMap<String, usize> = HashMap::new();
         let mut stack = vec![Frame::Struct {
             prefix: String::new(),
             key: None,
@@ -97,8 +138,12 @@ impl FieldPositions {
                 '(' | '{' => {
                     let prefix = stack.last().map(Frame::child_prefix).unwrap_or_default();
                     if let Some(Frame::List { .. }) = stack.last() {
-                        map.entry(prefix.clone()).or_insert(Position { line, col });
+                        map.entry(prefix.clone()).or_insert(Entry {
+                            pos: Position { line, col },
+                            value: (i, value_end(&chars, i)),
+                        });
                     }
+                    opens.entry(prefix.clone()).or_insert(i + 1);
                     stack.push(Frame::Struct { prefix, key: None });
                     advance(&mut i, &mut line, &mut col, &chars);
                 }
@@ -135,28 +180,70 @@ impl FieldPositions {
                     let is_key = chars.get(j) == Some(&':') && chars.get(j + 1) != Some(&':');
                     if let (true, Some(Frame::Struct { prefix, key })) = (is_key, stack.last_mut())
                     {
-                        map.entry(join(prefix, &word)).or_insert(start);
+                        let mut v = j + 1;
+                        while v < chars.len() && chars[v].is_whitespace() {
+                            v += 1;
+                        }
+                        let value = (v, value_end(&chars, v));
+                        map.entry(join(prefix, &word))
+                            .or_insert(Entry { pos: start, value });
                         *key = Some(word);
                     }
                 }
                 _ => advance(&mut i, &mut line, &mut col, &chars),
             }
         }
-        Self { map }
+        Self { map, opens }
     }
 
     /// Position of `path`, or of its nearest recorded ancestor, or 1:1.
     pub fn find(&self, path: &str) -> Position {
         let mut p = path.to_string();
         loop {
-            if let Some(pos) = self.map.get(&p) {
-                return *pos;
+            if let Some(e) = self.map.get(&p) {
+                return e.pos;
             }
             match p.rfind(['.', '[']) {
                 Some(cut) => p.truncate(cut),
                 None => return Position { line: 1, col: 1 },
             }
         }
+    }
+}
+
+/// Sets the value of the field at `path` (`vehicle.body.mass_kg`) to the RON
+/// text `value`: replaces it where the file gives it, else inserts it into
+/// its parent struct (creating missing parents). Paths into lists must exist.
+pub fn set_field(text: &str, path: &str, value: &str) -> Result<String, String> {
+    let chars: Vec<char> = text.chars().collect();
+    let found = FieldPositions::scan(text);
+    if let Some(e) = found.map.get(path) {
+        let (a, b) = e.value;
+        return Ok(chars[..a]
+            .iter()
+            .chain(value.chars().collect::<Vec<_>>().iter())
+            .chain(chars[b..].iter())
+            .collect());
+    }
+    if path.contains('[')
+        && !found
+            .map
+            .contains_key(path.rsplit_once('.').map_or("", |p| p.0))
+    {
+        return Err(format!("field {path} is not in the base scenario"));
+    }
+    let (parent, key) = path.rsplit_once('.').unwrap_or(("", path));
+    if key.is_empty() || !key.chars().all(|c| c.is_alphanumeric() || c == '_') {
+        return Err(format!("{path:?} is not a field path"));
+    }
+    match found.opens.get(parent) {
+        Some(&at) => Ok(chars[..at].iter().collect::<String>()
+            + &format!("{key}: {value}, ")
+            + &chars[at..].iter().collect::<String>()),
+        None if !parent.is_empty() => set_field(text, parent, &format!("({key}: {value})")),
+        None => Err(format!(
+            "cannot place field {path}: the base scenario has no top-level struct"
+        )),
     }
 }
 
@@ -183,5 +270,24 @@ mod tests {
             Position { line: 5, col: 5 }
         );
         assert_eq!(f.find("nothing.here"), Position { line: 1, col: 1 });
+    }
+
+    #[test]
+    fn set_field_replaces_inserts_and_creates_parents() {
+        let text = "Scenario(name: \"a\", vehicle: (mass_kg: 400.0, // heavy\n tyre: Linear(c: 1.0)), patches: [(mu: 0.4), (mu: 0.2)])";
+        let t = set_field(text, "vehicle.mass_kg", "500.0").unwrap();
+        assert!(t.contains("mass_kg: 500.0, // heavy"), "{t}");
+        let t = set_field(&t, "vehicle.tyre", "Fiala(c: 2.0)").unwrap();
+        assert!(t.contains("tyre: Fiala(c: 2.0))"), "{t}");
+        let t = set_field(&t, "patches[1].mu", "0.1").unwrap();
+        assert!(t.contains("(mu: 0.4), (mu: 0.1)"), "{t}");
+        let t = set_field(&t, "analysis.k_alpha", "0.5").unwrap();
+        assert!(
+            t.starts_with("Scenario(analysis: (k_alpha: 0.5), name"),
+            "{t}"
+        );
+        let t = set_field(&t, "vehicle.cg_height_m", "1.0").unwrap();
+        assert!(t.contains("vehicle: (cg_height_m: 1.0, mass_kg"), "{t}");
+        assert!(set_field(text, "patches[5].mu", "0.1").is_err());
     }
 }

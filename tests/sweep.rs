@@ -1,0 +1,124 @@
+//! Sweeps: the bytes of runs.csv do not depend on the thread count or the
+//! sharding, and merged shards equal the unsharded run.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+
+fn cosim() -> Command {
+    Command::cargo_bin("cosim").unwrap()
+}
+
+/// A 12-run sweep of short runs over speed, μ and tyre model, written next
+/// to a copy of the §5.2 Ackermann scenario.
+fn small_sweep(dir: &Path) -> PathBuf {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron");
+    std::fs::copy(base, dir.join("base.ron")).unwrap();
+    let sweep = r#"Sweep(
+    name: "small",
+    base: "base.ron",
+    axes: [
+        (name: "speed_mps", field: "driver.speed", template: "Constant({})", values: Range(0.5, 1.5, 0.5)),
+        (name: "mu", field: "terrain.default_mu", values: List([0.3, 0.8])),
+        (name: "tyre", field: "vehicle.rear_tyre", values: Text(["Linear(cornering_stiffness_n_per_rad: 7850.0)", "Fiala(cornering_stiffness_n_per_rad: 7850.0)"])),
+        (name: "duration_s", field: "duration_s", values: List([2.0])),
+    ],
+)"#;
+    let path = dir.join("small.ron");
+    std::fs::write(&path, sweep).unwrap();
+    path
+}
+
+#[test]
+fn runs_csv_is_independent_of_threads_and_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path());
+    let out = |name: &str| dir.path().join(name);
+    cosim()
+        .arg("sweep")
+        .arg(&sweep)
+        .arg("-o")
+        .arg(out("j1"))
+        .args(["-j", "1"])
+        .assert()
+        .success();
+    cosim()
+        .arg("sweep")
+        .arg(&sweep)
+        .arg("-o")
+        .arg(out("j2"))
+        .args(["-j", "2"])
+        .assert()
+        .success();
+    let j1 = std::fs::read(out("j1/small/runs.csv")).unwrap();
+    let j2 = std::fs::read(out("j2/small/runs.csv")).unwrap();
+    assert!(j1 == j2, "runs.csv differs between -j 1 and -j 2");
+    let text = String::from_utf8(j1.clone()).unwrap();
+    assert_eq!(text.lines().count(), 13, "header + 12 runs");
+    assert!(text
+        .lines()
+        .next()
+        .unwrap()
+        .starts_with("run,speed_mps,mu,tyre,duration_s,status,scenario,geometry"));
+    assert!(text.lines().skip(1).all(|l| l.contains(",ok,")), "{text}");
+
+    for n in [2usize, 3, 5] {
+        let mut shards = Vec::new();
+        for i in 1..=n {
+            cosim()
+                .arg("sweep")
+                .arg(&sweep)
+                .arg("-o")
+                .arg(out(&format!("s{n}")))
+                .args(["--shard", &format!("{i}/{n}")])
+                .assert()
+                .success();
+            shards.push(out(&format!("s{n}/small/runs.shard-{i}-of-{n}.csv")));
+        }
+        let merged = out(&format!("merged{n}.csv"));
+        cosim()
+            .arg("merge")
+            .args(&shards)
+            .arg("-o")
+            .arg(&merged)
+            .assert()
+            .success();
+        assert!(
+            std::fs::read(&merged).unwrap() == j1,
+            "merged {n} shards differ from the unsharded run"
+        );
+        // A missing shard is an error, not a short file.
+        cosim()
+            .arg("merge")
+            .args(&shards[1..])
+            .arg("-o")
+            .arg(out("bad.csv"))
+            .assert()
+            .failure();
+    }
+}
+
+#[test]
+fn a_wrong_field_path_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path());
+    let text = std::fs::read_to_string(&sweep)
+        .unwrap()
+        .replace("terrain.default_mu", "terrain.patches[3].mu");
+    std::fs::write(&sweep, text).unwrap();
+    let err = cosim()
+        .arg("sweep")
+        .arg(&sweep)
+        .arg("-o")
+        .arg(dir.path())
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
+    let msg = String::from_utf8(err).unwrap();
+    assert!(
+        msg.contains("small.ron:") && msg.contains("terrain.patches[3].mu"),
+        "{msg}"
+    );
+}
