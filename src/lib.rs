@@ -25,6 +25,7 @@ pub mod report;
 pub mod scenario;
 pub mod simulate;
 pub mod sweep;
+pub mod validate;
 
 /// The one precision of cosim: trajectory errors of millimetres over
 /// hundreds of metres need f64.

@@ -5,6 +5,7 @@ pub mod paper;
 pub mod per;
 pub mod run;
 pub mod sweep;
+pub mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -37,6 +38,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Join the shard outputs of a sweep into one runs.csv.
     Merge(sweep::MergeArgs),
+    /// Regenerate the validation reports under validation/.
+    Validate(validate::Args),
 }
 
 /// Dispatches a parsed command line.
@@ -48,6 +51,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => sweep::merge(a),
+        Command::Validate(a) => validate::run(a),
     }
 }
 

@@ -1,0 +1,30 @@
+//! `cosim validate [-o DIR]`: regenerate the committed reports.
+
+use std::path::PathBuf;
+
+use crate::validate::{validate, Size};
+
+/// Arguments of `cosim validate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Output folder.
+    #[arg(short, long, default_value = "validation")]
+    pub out: PathBuf,
+    /// Folder of the scenarios replayed in kinematic_replay.md.
+    #[arg(long, default_value = "scenarios")]
+    pub scenarios: PathBuf,
+    /// Reduced size: only the anchor runs (what the drift test checks).
+    #[arg(long)]
+    pub quick: bool,
+}
+
+/// Runs `cosim validate`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let t0 = std::time::Instant::now();
+    let size = if args.quick { Size::Quick } else { Size::Full };
+    for f in validate(&args.out, &args.scenarios, size)? {
+        println!("wrote {}", f.display());
+    }
+    println!("validation took {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(())
+}

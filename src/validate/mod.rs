@@ -1,0 +1,158 @@
+//! `cosim validate`: the committed reports under validation/, regenerated.
+//!
+//! Each report opens with its findings in numbers, keeps the CSV behind every
+//! table and plot, and writes `keys.csv`: the figures a reduced-size run
+//! recomputes exactly (they come from anchor runs that both sizes contain),
+//! so a test can check that the committed reports still match the code.
+
+pub mod physics;
+pub mod ranking;
+pub mod replay;
+pub mod slip;
+pub mod theory;
+pub mod vehicles;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use rayon::prelude::*;
+
+use crate::report::output::write_file_atomic;
+use crate::report::summary::Summary;
+use crate::scenario::Scenario;
+use crate::simulate::run_and_analyse;
+
+/// Full reports, or the reduced set that the tests run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Size {
+    /// Everything (the committed reports).
+    Full,
+    /// Anchor runs and a few more.
+    Quick,
+}
+
+impl Size {
+    /// `full` when Full, else `quick`.
+    pub fn pick<T>(self, full: T, quick: T) -> T {
+        match self {
+            Size::Full => full,
+            Size::Quick => quick,
+        }
+    }
+}
+
+/// A report: markdown, data files and key figures.
+#[derive(Debug, Default)]
+pub struct Report {
+    /// File stem (`slip_percentage`).
+    pub name: String,
+    /// Markdown text.
+    pub markdown: String,
+    /// Files to write beside it, in `<name>/`: (file name, contents).
+    pub files: Vec<(String, String)>,
+    /// Key figures for the drift test.
+    pub keys: Vec<(String, f64)>,
+}
+
+impl Report {
+    /// Writes `dir/<name>.md` and `dir/<name>/…`.
+    pub fn write(&self, dir: &Path) -> Result<PathBuf> {
+        let sub = dir.join(&self.name);
+        std::fs::create_dir_all(&sub).with_context(|| format!("creating {}", sub.display()))?;
+        for (file, text) in &self.files {
+            write_file_atomic(&sub.join(file), text.as_bytes())?;
+        }
+        let mut keys = String::from("key,value\n");
+        for (k, v) in &self.keys {
+            let _ = writeln!(keys, "{k},{}", crate::report::num(*v));
+        }
+        write_file_atomic(&sub.join("keys.csv"), keys.as_bytes())?;
+        let md = dir.join(format!("{}.md", self.name));
+        write_file_atomic(&md, self.markdown.as_bytes())?;
+        Ok(md)
+    }
+}
+
+/// Runs scenarios in parallel; each result in input order.
+pub fn run_all(scenarios: &[Result<Scenario, String>]) -> Vec<Result<Summary, String>> {
+    scenarios
+        .par_iter()
+        .map(|s| {
+            let s = s.as_ref().map_err(|e| e.clone())?;
+            run_and_analyse(s)
+                .map(|o| o.summary)
+                .map_err(|e| format!("{}: {e}", s.name))
+        })
+        .collect()
+}
+
+/// CSV text from a header and rows.
+pub fn csv_text(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let _ = w.write_record(header);
+    for r in rows {
+        let _ = w.write_record(r);
+    }
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+}
+
+/// A markdown table.
+pub fn md_table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let mut s = format!(
+        "| {} |\n|{}|\n",
+        header.join(" | "),
+        vec!["---"; header.len()].join("|")
+    );
+    for r in rows {
+        let _ = writeln!(s, "| {} |", r.join(" | "));
+    }
+    s
+}
+
+/// Mean, and coefficient of variation (std / |mean|).
+pub fn mean_cv(values: &[f64]) -> (f64, f64) {
+    let n = values.len().max(1) as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (mean, var.sqrt() / mean.abs().max(1e-300))
+}
+
+/// Formats with `d` decimals.
+pub fn f(x: f64, d: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.d$}")
+    } else {
+        "—".into()
+    }
+}
+
+/// Runs every report and writes them to `dir`; returns the files written.
+pub fn validate(dir: &Path, scenarios_dir: &Path, size: Size) -> Result<Vec<PathBuf>> {
+    let mut out = vec![crate::paper::write_all(&dir.join("paper"))?];
+    let reports = [
+        physics::report(size)?,
+        replay::report(scenarios_dir, size)?,
+        slip::report(size)?,
+        ranking::report(size)?,
+    ];
+    for r in &reports {
+        out.push(r.write(dir)?);
+    }
+    Ok(out)
+}
+
+/// Reads a keys.csv.
+pub fn read_keys(path: &Path) -> Result<Vec<(String, f64)>> {
+    let mut r =
+        csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    r.records()
+        .map(|rec| {
+            let rec = rec?;
+            Ok((
+                rec[0].to_string(),
+                rec[1].parse::<f64>().unwrap_or(f64::NAN),
+            ))
+        })
+        .collect()
+}

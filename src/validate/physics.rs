@@ -1,0 +1,272 @@
+//! physics_vs_theory.md: steady states against linear theory, time-step
+//! convergence, and the saturation curve.
+
+use std::fmt::Write as _;
+
+use anyhow::Result;
+
+use super::theory::linear_steady_state;
+use super::vehicles::{VehicleParams, CAR_CF, CAR_CR};
+use super::{csv_text, f, md_table, run_all, Report, Size};
+use crate::kinematics::geometry::GeometryKind;
+use crate::report::num;
+use crate::report::plot::{Chart, Series};
+use crate::report::summary::Summary;
+
+fn pct_err(sim: f64, theory: f64) -> f64 {
+    100.0 * (sim - theory) / theory.abs()
+}
+
+/// Builds the report.
+pub fn report(size: Size) -> Result<Report> {
+    let mut rep = Report {
+        name: "physics_vs_theory".into(),
+        ..Default::default()
+    };
+    let mut md = String::new();
+
+    // 1. Steady state against theory.
+    let speeds = size.pick(vec![2.0, 4.0, 6.0, 8.0, 10.0], vec![8.0]);
+    let radii = size.pick(vec![20.0, 40.0, 80.0], vec![40.0]);
+    let mut cases = Vec::new();
+    for kind in GeometryKind::ALL {
+        for &v in &speeds {
+            for &r in &radii {
+                cases.push((kind, v, r));
+            }
+        }
+    }
+    let scen: Vec<_> = cases
+        .iter()
+        .map(|&(kind, v, r)| {
+            VehicleParams::car(kind, v, &format!("Radius({r:?})"))
+                .scenario(&format!("steady_{}_{v}_{r}", kind.name()))
+        })
+        .collect();
+    let results = run_all(&scen);
+    let mut rows = Vec::new();
+    let mut worst_linear: f64 = 0.0;
+    for (&(kind, v, r), res) in cases.iter().zip(&results) {
+        let s = res.as_ref().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let (m, l, x) = (1500.0, 2.6, 1.43);
+        let p = linear_steady_state(
+            kind,
+            m,
+            l,
+            x,
+            2.0 * CAR_CF,
+            2.0 * CAR_CR,
+            s.lat_accel_mean_mps2,
+            s.v_mean_mps,
+            s.steering_deg.to_radians(),
+        );
+        let rm = s.radius_measured_m.unwrap_or(f64::NAN);
+        let errs = [
+            pct_err(s.alpha_mean_deg.to_radians(), p.alpha_rad),
+            pct_err(s.beta_mean_deg.to_radians(), p.beta_rad),
+            pct_err(rm, p.radius_m),
+        ];
+        let linear = s.lat_accel_mean_mps2 <= 0.1 * 9.81;
+        if linear {
+            worst_linear = errs.iter().fold(worst_linear, |w, e| w.max(e.abs()));
+        }
+        if v == 8.0 && r == 40.0 {
+            rep.keys
+                .push((format!("steady_{}_alpha_err_pct", kind.name()), errs[0]));
+            rep.keys
+                .push((format!("steady_{}_beta_err_pct", kind.name()), errs[1]));
+            rep.keys
+                .push((format!("steady_{}_radius_err_pct", kind.name()), errs[2]));
+        }
+        rows.push(vec![
+            kind.abbreviation().to_string(),
+            f(v, 1),
+            f(r, 0),
+            f(s.steering_deg, 3),
+            f(s.lat_accel_mean_mps2 / 9.81, 3),
+            f(s.alpha_mean_deg, 4),
+            f(p.alpha_rad.to_degrees(), 4),
+            f(errs[0], 2),
+            f(s.beta_mean_deg, 4),
+            f(p.beta_rad.to_degrees(), 4),
+            f(errs[1], 2),
+            f(rm, 3),
+            f(p.radius_m, 3),
+            f(errs[2], 2),
+        ]);
+    }
+    let header = [
+        "geometry",
+        "V (m/s)",
+        "R target (m)",
+        "γ (deg)",
+        "a_y (g)",
+        "α sim (deg)",
+        "α theory (deg)",
+        "α err (%)",
+        "β sim (deg)",
+        "β theory (deg)",
+        "β err (%)",
+        "R sim (m)",
+        "R theory (m)",
+        "R err (%)",
+    ];
+    rep.files
+        .push(("steady_state.csv".into(), csv_text(&header, &rows)));
+
+    // 2. Time-step convergence at V = 8 m/s, R = 40 m.
+    let dts = size.pick(vec![0.002, 0.001, 0.0005, 0.00025], vec![0.002, 0.001]);
+    let mut conv_rows = Vec::new();
+    let mut worst_halving: f64 = 0.0;
+    for kind in GeometryKind::ALL {
+        let scen: Vec<_> = dts
+            .iter()
+            .map(|&dt| {
+                let mut p = VehicleParams::car(kind, 8.0, "Radius(40.0)");
+                p.dt_s = dt;
+                p.scenario(&format!("dt_{}_{dt}", kind.name()))
+            })
+            .collect();
+        let res: Vec<Summary> = run_all(&scen)
+            .into_iter()
+            .collect::<std::result::Result<_, _>>()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        for (i, (dt, s)) in dts.iter().zip(&res).enumerate() {
+            let change = |get: &dyn Fn(&Summary) -> f64| {
+                res.get(i + 1).map_or(f64::NAN, |next| {
+                    100.0 * (get(s) - get(next)) / get(next).abs()
+                })
+            };
+            let ca = change(&|x| x.alpha_mean_deg);
+            let cb = change(&|x| x.beta_mean_deg);
+            let cr = change(&|x| x.radius_measured_m.unwrap_or(f64::NAN));
+            if i + 1 < res.len() {
+                worst_halving = [ca, cb, cr]
+                    .iter()
+                    .fold(worst_halving, |w, e| w.max(e.abs()));
+            }
+            if *dt == 0.002 {
+                rep.keys
+                    .push((format!("dt_{}_alpha_change_pct", kind.name()), ca));
+                rep.keys
+                    .push((format!("dt_{}_radius_change_pct", kind.name()), cr));
+            }
+            conv_rows.push(vec![
+                kind.abbreviation().to_string(),
+                f(dt * 1000.0, 2),
+                f(s.alpha_mean_deg, 6),
+                f(s.beta_mean_deg, 6),
+                f(s.radius_measured_m.unwrap_or(f64::NAN), 5),
+                f(ca, 4),
+                f(cb, 4),
+                f(cr, 4),
+            ]);
+        }
+    }
+    let conv_header = [
+        "geometry",
+        "dt (ms)",
+        "α (deg)",
+        "β (deg)",
+        "R (m)",
+        "Δα to dt/2 (%)",
+        "Δβ to dt/2 (%)",
+        "ΔR to dt/2 (%)",
+    ];
+    rep.files
+        .push(("convergence.csv".into(), csv_text(&conv_header, &conv_rows)));
+
+    // 3. Saturation: a_y against γ at several μ (Fiala tyres, front drive so
+    // that the limit is understeer rather than a spin).
+    let gammas = size.pick((1..=16).map(|g| g as f64).collect::<Vec<_>>(), vec![12.0]);
+    let mus = size.pick(vec![0.2, 0.5, 0.8], vec![0.5]);
+    let mut sat_cases = Vec::new();
+    for &mu in &mus {
+        for &g in &gammas {
+            sat_cases.push((mu, g));
+        }
+    }
+    let scen: Vec<_> = sat_cases
+        .iter()
+        .map(|&(mu, g)| {
+            let mut p =
+                VehicleParams::car(GeometryKind::Ackermann, 10.0, &format!("AngleDeg({g:?})"));
+            p.front_tyre = format!("Fiala(cornering_stiffness_n_per_rad: {CAR_CF:?})");
+            p.rear_tyre = format!("Fiala(cornering_stiffness_n_per_rad: {CAR_CR:?})");
+            p.mu = mu;
+            p.scenario(&format!("sat_{mu}_{g}")).map(|mut s| {
+                s.vehicle.drive = crate::physics::vehicle::Drive::Front;
+                s
+            })
+        })
+        .collect();
+    let res = run_all(&scen);
+    let mut sat_rows = Vec::new();
+    let mut charts = Chart {
+        title: "steady lateral acceleration against steering angle, V = 10 m/s".into(),
+        x_label: "γ (deg)".into(),
+        y_label: "a_y / g".into(),
+        ..Default::default()
+    };
+    let mut worst_excess: f64 = f64::NEG_INFINITY;
+    for (mi, &mu) in mus.iter().enumerate() {
+        let mut pts = Vec::new();
+        for (&(m2, g), r) in sat_cases.iter().zip(&res) {
+            if m2 != mu {
+                continue;
+            }
+            let s = r.as_ref().map_err(|e| anyhow::anyhow!("{e}"))?;
+            let ay_g = s.lat_accel_mean_mps2 / 9.81;
+            worst_excess = worst_excess.max(ay_g / mu - 1.0);
+            pts.push((g, ay_g));
+            sat_rows.push(vec![
+                num(mu),
+                num(g),
+                num(ay_g),
+                num(ay_g / mu),
+                num(s.radius_measured_m.unwrap_or(f64::NAN)),
+            ]);
+            if mu == 0.5 && g == 12.0 {
+                rep.keys
+                    .push(("saturation_mu0.5_gamma12_ay_over_mug".into(), ay_g / mu));
+            }
+        }
+        charts
+            .series
+            .push(Series::new(format!("μ = {mu}"), pts).color(mi + 1));
+        charts.series.push(
+            Series::new(
+                format!("μ g, μ = {mu}"),
+                gammas.iter().map(|&g| (g, mu)).collect(),
+            )
+            .color(mi + 1)
+            .dashed(),
+        );
+    }
+    rep.files.push((
+        "saturation.csv".into(),
+        csv_text(
+            &["mu", "gamma_deg", "ay_g", "ay_over_mu_g", "radius_m"],
+            &sat_rows,
+        ),
+    ));
+    rep.files.push(("saturation.svg".into(), charts.to_svg()?));
+
+    let _ = writeln!(md, "# Physics against theory\n");
+    let _ = writeln!(md, "Regenerated by `cosim validate`. Reference vehicle: 1500 kg, 2500 kg·m², L = 2.6 m, CG 1.43 m ahead of the rear axle, track 1.5 m, linear tyres of {} and {} kN/rad per tyre (front, rear), μ = 1, in each geometry with the same mass, CG and tyres (RS: two frames with the same combined CG and inertia, l₁ = l₂). Open-loop steady turns of 30 s; means over the last 15 s.\n", CAR_CF / 1000.0, CAR_CR / 1000.0);
+    let _ = writeln!(md, "## Findings\n");
+    let _ = writeln!(md, "- Steady state against the linear theory (bicycle model; two-frame and double-Ackermann derivations in `tests/physics_steady_state.rs`): largest error in α, β or R over the runs at a_y ≤ 0.1 g: **{:.2} %**.", worst_linear);
+    let _ = writeln!(md, "- Time step: the largest change of α, β or R on halving dt from 2 ms down to 0.25 ms: **{:.1e} %** (bound 0.5 %); the steady state is set by force balance, which the step size barely touches.", worst_halving);
+    let _ = writeln!(md, "- Saturation: the steady lateral acceleration never exceeds μ·g by more than **{:.2} %** (it plateaus at the friction limit, with front drive the car ploughs).\n", 100.0 * worst_excess.max(0.0));
+    let _ = writeln!(md, "## Steady state against theory\n\nTheory from the measured a_y, V and γ: α = F_r / C_r, β = F_f / C_f with F split by the CG, R = (L + K V²)/(nγ), n = 2 for ES.\n");
+    md.push_str(&md_table(&header, &rows));
+    let _ = writeln!(md, "\n## Time-step convergence (V = 8 m/s, R = 40 m)\n");
+    md.push_str(&md_table(&conv_header, &conv_rows));
+    let _ = writeln!(md, "\n## Saturation (Ackermann, Fiala tyres, front drive, V = 10 m/s)\n\n![saturation](physics_vs_theory/saturation.svg)\n");
+    let _ = writeln!(
+        md,
+        "Data: `physics_vs_theory/steady_state.csv`, `convergence.csv`, `saturation.csv`."
+    );
+    rep.markdown = md;
+    Ok(rep)
+}

@@ -1,0 +1,413 @@
+//! slip_percentage.md: is slip a fixed percentage of the steering angle?
+
+use std::fmt::Write as _;
+
+use anyhow::Result;
+
+use super::vehicles::{VehicleParams, CAR_CF, CAR_CR};
+use super::{csv_text, f, md_table, mean_cv, run_all, Report, Size};
+use crate::kinematics::geometry::GeometryKind;
+use crate::kinematics::{per_general, per_k};
+use crate::report::plot::{panels_to_svg, Chart, Series};
+use crate::report::summary::Summary;
+
+struct Case {
+    group: &'static str,
+    label: String,
+    x: f64,
+    params: VehicleParams,
+}
+
+fn fiala(c: f64) -> String {
+    format!("Fiala(cornering_stiffness_n_per_rad: {c:?})")
+}
+
+/// Magic Formula with B·C·D equal to `c` at μ = 1 and load `fz` (C = 1.3, E = −0.5).
+fn magic(c: f64, fz: f64) -> String {
+    format!("MagicFormula(b: {:?}, c: 1.3, e: -0.5)", c / (1.3 * fz))
+}
+
+fn cases(size: Size) -> Vec<Case> {
+    let base = |v: f64, steering: &str| VehicleParams::car(GeometryKind::Ackermann, v, steering);
+    let mut c = Vec::new();
+    // The anchor: V = 8 m/s on R = 40 m, linear tyres, μ = 1.
+    for r in size.pick(
+        vec![10.0, 15.0, 20.0, 30.0, 40.0, 60.0, 80.0, 120.0],
+        vec![40.0],
+    ) {
+        c.push(Case {
+            group: "A: steering angle at V = 8 m/s",
+            label: format!("R = {r} m"),
+            x: r,
+            params: base(8.0, &format!("Radius({r:?})")),
+        });
+    }
+    let gamma_fixed = (2.6f64 / 40.0).atan().to_degrees();
+    for v in size.pick(vec![1.0, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0], vec![4.0, 8.0]) {
+        c.push(Case {
+            group: "B: speed at γ = 3.72°",
+            label: format!("V = {v} m/s"),
+            x: v,
+            params: base(v, &format!("AngleDeg({gamma_fixed:?})")),
+        });
+    }
+    for mu in size.pick(vec![0.2, 0.3, 0.5, 0.8, 1.0], vec![0.3]) {
+        let mut p = base(8.0, "Radius(40.0)");
+        p.front_tyre = fiala(CAR_CF);
+        p.rear_tyre = fiala(CAR_CR);
+        p.mu = mu;
+        c.push(Case {
+            group: "C: friction (Fiala tyres)",
+            label: format!("μ = {mu}"),
+            x: mu,
+            params: p,
+        });
+    }
+    for scale in size.pick(vec![0.7, 1.0, 1.3, 1.6], vec![1.6]) {
+        let mut p = base(8.0, "Radius(40.0)");
+        p.mass_kg *= scale;
+        p.yaw_inertia_kgm2 *= scale;
+        c.push(Case {
+            group: "D: load",
+            label: format!("m = {} kg", p.mass_kg),
+            x: p.mass_kg,
+            params: p,
+        });
+    }
+    for x in size.pick(vec![0.9, 1.17, 1.43, 1.7], vec![1.7]) {
+        let mut p = base(8.0, "Radius(40.0)");
+        p.cg_ahead_of_rear_m = x;
+        c.push(Case {
+            group: "E: CG position",
+            label: format!("x_cg = {x} m"),
+            x,
+            params: p,
+        });
+    }
+    let (fzf, fzr) = (
+        1500.0 * 9.81 * 1.43 / 2.6 / 2.0,
+        1500.0 * 9.81 * (2.6 - 1.43) / 2.6 / 2.0,
+    );
+    for (v, r) in size.pick(vec![(8.0, 40.0), (12.0, 25.0)], vec![(12.0, 25.0)]) {
+        for (name, ft, rt) in [
+            (
+                "linear",
+                format!("Linear(cornering_stiffness_n_per_rad: {CAR_CF:?})"),
+                format!("Linear(cornering_stiffness_n_per_rad: {CAR_CR:?})"),
+            ),
+            ("fiala", fiala(CAR_CF), fiala(CAR_CR)),
+            ("magic formula", magic(CAR_CF, fzf), magic(CAR_CR, fzr)),
+        ] {
+            let mut p = base(v, &format!("Radius({r:?})"));
+            p.front_tyre = ft;
+            p.rear_tyre = rt;
+            c.push(Case {
+                group: "F: tyre model",
+                label: format!("{name}, V = {v} m/s, R = {r} m"),
+                x: v,
+                params: p,
+            });
+        }
+    }
+    c
+}
+
+/// Builds the report.
+pub fn report(size: Size) -> Result<Report> {
+    let mut rep = Report {
+        name: "slip_percentage".into(),
+        ..Default::default()
+    };
+    let cases = cases(size);
+    let scen: Vec<_> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c.params.scenario(&format!("slip_{i}")))
+        .collect();
+    let res: Vec<Summary> = run_all(&scen)
+        .into_iter()
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+
+    let k = |s: &Summary| (s.k_alpha.unwrap_or(f64::NAN), s.k_beta.unwrap_or(f64::NAN));
+    // One fixed pair of percentages for the whole sweep (least squares over
+    // every run's mean slip), and a cornering compliance fitted the same way.
+    let (mut na, mut nb, mut dg) = (0.0, 0.0, 0.0);
+    let (mut ca, mut cb, mut day) = (0.0, 0.0, 0.0);
+    for s in &res {
+        let g = s.steering_deg.to_radians();
+        let (a, b, ay) = (
+            s.alpha_mean_deg.to_radians(),
+            s.beta_mean_deg.to_radians(),
+            s.lat_accel_mean_mps2,
+        );
+        na += a * g;
+        nb += b * g;
+        dg += g * g;
+        ca += a * ay;
+        cb += b * ay;
+        day += ay * ay;
+    }
+    let (ka_fix, kb_fix) = (na / dg, nb / dg);
+    let (d_r, d_f) = (ca / day, cb / day);
+
+    let mut rows = Vec::new();
+    let mut err_pct = Vec::new();
+    let mut err_comp = Vec::new();
+    let mut err_lhd = Vec::new();
+    let geom = GeometryKind::Ackermann
+        .with_length(2.6, 1.0)
+        .expect("valid");
+    for (c, s) in cases.iter().zip(&res) {
+        let g = s.steering_deg.to_radians();
+        let (ka, kb) = k(s);
+        let measured = s.per_measured.unwrap_or(f64::NAN);
+        let pct = per_k(GeometryKind::Ackermann, g, ka_fix, kb_fix, 1.0).unwrap_or(f64::NAN);
+        let lhd = per_k(
+            GeometryKind::Ackermann,
+            g,
+            crate::paper::K_LHD_ALPHA,
+            crate::paper::K_LHD_BETA,
+            1.0,
+        )
+        .unwrap_or(f64::NAN);
+        let ay = s.lat_accel_mean_mps2;
+        let comp = per_general(&geom, g, d_r * ay, d_f * ay).unwrap_or(f64::NAN);
+        err_pct.push((pct - measured).abs());
+        err_comp.push((comp - measured).abs());
+        err_lhd.push((lhd - measured).abs());
+        rows.push(vec![
+            c.group.to_string(),
+            c.label.clone(),
+            f(s.steering_deg, 3),
+            f(s.v_mean_mps, 2),
+            f(ay, 3),
+            f(s.alpha_mean_deg, 4),
+            f(s.beta_mean_deg, 4),
+            f(ka, 5),
+            f(kb, 5),
+            f(measured, 5),
+            f(pct, 5),
+            f(comp, 5),
+        ]);
+    }
+    let header = [
+        "group",
+        "run",
+        "γ (deg)",
+        "V (m/s)",
+        "a_y (m/s²)",
+        "α (deg)",
+        "β (deg)",
+        "kα",
+        "kβ",
+        "PER measured",
+        "PER fixed k",
+        "PER compliance",
+    ];
+    rep.files
+        .push(("runs.csv".into(), csv_text(&header, &rows)));
+
+    // Per-group spread of k.
+    let mut groups: Vec<&str> = cases.iter().map(|c| c.group).collect();
+    groups.dedup();
+    let mut group_rows = Vec::new();
+    let mut cv_of = std::collections::BTreeMap::new();
+    for g in &groups {
+        let ks: Vec<(f64, f64)> = cases
+            .iter()
+            .zip(&res)
+            .filter(|(c, _)| c.group == *g)
+            .map(|(_, s)| k(s))
+            .collect();
+        let ka: Vec<f64> = ks.iter().map(|x| x.0).collect();
+        let kb: Vec<f64> = ks.iter().map(|x| x.1).collect();
+        let (ma, cva) = mean_cv(&ka);
+        let (mb, cvb) = mean_cv(&kb);
+        let range = |v: &[f64]| {
+            (
+                v.iter().copied().fold(f64::INFINITY, f64::min),
+                v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            )
+        };
+        let (ra, rb) = (range(&ka), range(&kb));
+        cv_of.insert(g.to_string(), (cva, cvb, ra, rb));
+        group_rows.push(vec![
+            g.to_string(),
+            ks.len().to_string(),
+            format!("{} – {}", f(ra.0, 5), f(ra.1, 5)),
+            f(ma, 5),
+            if ks.len() > 1 {
+                f(100.0 * cva, 1)
+            } else {
+                "—".into()
+            },
+            format!("{} – {}", f(rb.0, 5), f(rb.1, 5)),
+            f(mb, 5),
+            if ks.len() > 1 {
+                f(100.0 * cvb, 1)
+            } else {
+                "—".into()
+            },
+        ]);
+    }
+    let group_header = [
+        "sweep",
+        "runs",
+        "kα range",
+        "kα mean",
+        "kα CV (%)",
+        "kβ range",
+        "kβ mean",
+        "kβ CV (%)",
+    ];
+
+    // Anchor keys (present at every size).
+    let anchor = cases
+        .iter()
+        .zip(&res)
+        .find(|(c, _)| c.group.starts_with('A') && c.x == 40.0)
+        .map(|(_, s)| s)
+        .expect("anchor run");
+    rep.keys.push(("anchor_k_alpha".into(), k(anchor).0));
+    rep.keys.push(("anchor_k_beta".into(), k(anchor).1));
+    let at_speed = |v: f64| {
+        cases
+            .iter()
+            .zip(&res)
+            .find(|(c, _)| c.group.starts_with('B') && c.x == v)
+            .map(|(_, s)| k(s).0)
+    };
+    if let (Some(k4), Some(k8)) = (at_speed(4.0), at_speed(8.0)) {
+        rep.keys.push(("k_alpha_ratio_v8_over_v4".into(), k8 / k4));
+    }
+
+    // Plots: k against R, against V (with the linear-theory curve), against μ.
+    let series = |grp: char, which: usize| -> Vec<(f64, f64)> {
+        cases
+            .iter()
+            .zip(&res)
+            .filter(|(c, _)| c.group.starts_with(grp))
+            .map(|(c, s)| (c.x, if which == 0 { k(s).0 } else { k(s).1 }))
+            .collect()
+    };
+    // Linear theory of k_α against V at fixed γ: α = m a a_y /(L C_r), a_y = V²/R,
+    // γ = (L + K V²)/R, so k_α = m a V² / (L C_r (L + K V²)).
+    let (m, l, x) = (1500.0, 2.6, 1.43);
+    let kk = (m / l) * (x / (2.0 * CAR_CF) - (l - x) / (2.0 * CAR_CR));
+    let theory: Vec<(f64, f64)> = (1..=48)
+        .map(|i| {
+            let v = i as f64 * 0.25;
+            (
+                v,
+                m * (l - x) * v * v / (l * 2.0 * CAR_CR * (l + kk * v * v)),
+            )
+        })
+        .collect();
+    let panels = vec![
+        Chart {
+            title: "A: k against R at V = 8 m/s".into(),
+            x_label: "R (m)".into(),
+            y_label: "k".into(),
+            series: vec![
+                Series::new("kα", series('A', 0)).color(1),
+                Series::new("kβ", series('A', 1)).color(2),
+            ],
+            ..Default::default()
+        },
+        Chart {
+            title: "B: k against V at γ = 3.72°".into(),
+            x_label: "V (m/s)".into(),
+            y_label: "k".into(),
+            series: vec![
+                Series::new("kα", series('B', 0)).color(1),
+                Series::new("kβ", series('B', 1)).color(2),
+                Series::new("kα linear theory", theory).color(1).dashed(),
+            ],
+            ..Default::default()
+        },
+        Chart {
+            title: "C: k against μ (Fiala), V = 8 m/s, R = 40 m".into(),
+            x_label: "μ".into(),
+            y_label: "k".into(),
+            series: vec![
+                Series::new("kα", series('C', 0)).color(1),
+                Series::new("kβ", series('C', 1)).color(2),
+            ],
+            ..Default::default()
+        },
+    ];
+    rep.files.push(("k.svg".into(), panels_to_svg(&panels)?));
+
+    let (mean_pct, _) = mean_cv(&err_pct);
+    let (mean_comp, _) = mean_cv(&err_comp);
+    let (mean_lhd, _) = mean_cv(&err_lhd);
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let per_scale = res
+        .iter()
+        .filter_map(|s| s.per_measured)
+        .map(f64::abs)
+        .fold(0.0, f64::max);
+
+    let mut md = String::new();
+    let _ = writeln!(md, "# Is slip a fixed percentage of the steering angle?\n");
+    let _ = writeln!(md, "The paper assumes α = kα·γ and β = kβ·γ with constant kα, kβ. Here α and β emerge from tyre forces (rapier2d rigid body, Ackermann reference car of `physics_vs_theory.md` unless a sweep changes it) and k = slip/γ is fitted over each run's steady part. Regenerated by `cosim validate`.\n");
+    let cv = |g: char| {
+        cv_of
+            .iter()
+            .find(|(k, _)| k.starts_with(g))
+            .map(|(_, v)| *v)
+    };
+    let _ = writeln!(md, "## Findings\n");
+    if let Some((cva, cvb, ra, _)) = cv('A') {
+        let _ = writeln!(md, "- **Constant where the tyres are linear and the speed is fixed.** At V = 8 m/s, over R = 10–120 m (γ = 1.2°–14.6°), kα stays within {}–{} (CV {:.1} %) and kβ CV {:.1} %. Linear theory explains it: α ∝ a_y = V²/R and γ ≈ (L + K V²)/R, so k = m a V²/(L C_r (L + K V²)) does not depend on R or γ.", f(ra.0, 4), f(ra.1, 4), 100.0 * cva, 100.0 * cvb);
+    }
+    if let Some((_, _, ra, rb)) = cv('B') {
+        let _ = writeln!(md, "- **It moves with speed, as V².** At fixed γ = 3.72°, kα goes from {} to {} and kβ from {} to {} between V = 1 and 12 m/s, following the linear theory curve in the plot.", f(ra.0, 5), f(ra.1, 4), f(rb.0, 5), f(rb.1, 4));
+    }
+    let friction: Vec<(f64, f64, f64)> = cases
+        .iter()
+        .zip(&res)
+        .filter(|(c, _)| c.group.starts_with('C'))
+        .map(|(c, s)| (c.x, k(s).0, s.lat_accel_mean_mps2 / (c.x * 9.81)))
+        .collect();
+    if let Some(&(_, k_ref, _)) = friction.iter().find(|x| x.0 == 1.0) {
+        let parts: Vec<String> = friction
+            .iter()
+            .map(|(mu, ka, util)| {
+                format!(
+                    "μ = {mu}: {:+.1} % (a_y/μg = {util:.2})",
+                    100.0 * (ka / k_ref - 1.0)
+                )
+            })
+            .collect();
+        let _ = writeln!(md, "- **Friction matters only near the limit.** With Fiala tyres at V = 8 m/s, R = 40 m, kα relative to μ = 1: {}. In the linear range slip does not depend on μ; it grows as a_y approaches μg.", parts.join(", "));
+    }
+    if let (Some(d), Some(e), Some(t)) = (cv('D'), cv('E'), cv('F')) {
+        let _ = writeln!(md, "- **Load, CG and tyres move it too:** kα CV {:.1} % over a 0.7–1.6× mass range (k ∝ m/C), {:.1} % over CG positions 0.9–1.7 m (kα {}–{}), {:.1} % across tyre models and operating points.", 100.0 * d.0, 100.0 * e.0, f(e.2 .0, 4), f(e.2 .1, 4), 100.0 * t.0);
+    }
+    let all_ka: Vec<f64> = res.iter().map(|s| k(s).0).collect();
+    let (ka_lo, ka_hi) = (
+        all_ka.iter().copied().fold(f64::INFINITY, f64::min),
+        all_ka.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let _ = writeln!(md, "- **Magnitude.** Over this sweep kα runs from {:.1} % to {:.1} %; the paper's LHD pair (kα = 66.19 % > kβ = 16.62 %, Scheding et al. 1999) describes an oversteering loader, while this understeering car has kβ > kα throughout; the LHD pair predicts PER with a mean error of {:.3} against a largest measured |PER| of {:.3}. Percentages measured on one vehicle do not transfer to another.", 100.0 * ka_lo, 100.0 * ka_hi, mean_lhd, per_scale);
+    let _ = writeln!(md, "- **Prediction of PER across the sweep ({} runs).** One fixed pair of percentages (kα = {:.5}, kβ = {:.5}, least squares over the sweep): mean |error| {:.2e}, max {:.2e}. Cornering compliance α = D_r·a_y, β = D_f·a_y (D_r = {:.3e}, D_f = {:.3e} rad per m/s², fitted once): mean |error| {:.2e}, max {:.2e}.", res.len(), ka_fix, kb_fix, mean_pct, max(&err_pct), d_r, d_f, mean_comp, max(&err_comp));
+    let linear_idx: Vec<usize> = cases
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.group.starts_with('A') || c.group.starts_with('B'))
+        .map(|(i, _)| i)
+        .collect();
+    let sub = |v: &[f64]| linear_idx.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    let (lp, lc) = (sub(&err_pct), sub(&err_comp));
+    let _ = writeln!(md, "- **Over speed and radius alone (sweeps A and B, linear tyres, {} runs):** fixed percentages mean |error| {:.2e} (max {:.2e}); compliance {:.2e} (max {:.2e}). The compliance model carries across speed; the percentages do not.", linear_idx.len(), mean_cv(&lp).0, max(&lp), mean_cv(&lc).0, max(&lc));
+    let _ = writeln!(md, "\n**When to rely on the paper's model.** Slip is a fixed percentage of the steering angle only at one speed, one load and CG, one set of tyres, and lateral accelerations well inside the friction limit. Then k does not depend on the radius, and eq. (7)–(9) with one (kα, kβ) predict the PER. Across speeds k scales as V²/(L + K V²); near the friction limit it grows; a k measured in one regime must not be carried to another. Slip proportional to lateral acceleration (a cornering compliance, the linear bicycle model's own law) holds across speed and radius, and is the better model to carry.\n");
+    let _ = writeln!(md, "## Spread of k by sweep\n");
+    md.push_str(&md_table(&group_header, &group_rows));
+    let _ = writeln!(md, "\n![k](slip_percentage/k.svg)\n\n## Every run\n");
+    md.push_str(&md_table(&header, &rows));
+    let _ = writeln!(md, "\nData: `slip_percentage/runs.csv`.");
+    rep.markdown = md;
+    Ok(rep)
+}

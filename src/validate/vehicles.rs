@@ -1,0 +1,150 @@
+//! The vehicles of the validation reports, as scenario text.
+//!
+//! One reference vehicle — Gillespie's mid-size car proportions — in the three
+//! geometries with identical mass, wheelbase, CG position, tyres and track.
+//! The RS version splits the body into two frames whose combined CG and yaw
+//! inertia equal the rigid body's.
+
+use crate::kinematics::geometry::GeometryKind;
+use crate::scenario::{parse, Scenario};
+
+/// Parameters of a validation run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleParams {
+    /// Geometry.
+    pub kind: GeometryKind,
+    /// Total mass (kg).
+    pub mass_kg: f64,
+    /// Yaw inertia about the CG (kg·m²).
+    pub yaw_inertia_kgm2: f64,
+    /// Wheelbase L (m).
+    pub wheelbase_m: f64,
+    /// CG ahead of the rear axle (m).
+    pub cg_ahead_of_rear_m: f64,
+    /// RON of the front tyre model.
+    pub front_tyre: String,
+    /// RON of the rear tyre model.
+    pub rear_tyre: String,
+    /// Ground μ.
+    pub mu: f64,
+    /// Speed (m/s).
+    pub speed_mps: f64,
+    /// RON of the steering command.
+    pub steering: String,
+    /// Simulated time (s).
+    pub duration_s: f64,
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Start of the steady part (s).
+    pub steady_after_s: f64,
+}
+
+/// Per-tyre cornering stiffness of the reference car, front and rear (N/rad).
+pub const CAR_CF: f64 = 50_000.0;
+/// See [`CAR_CF`].
+pub const CAR_CR: f64 = 60_000.0;
+
+impl VehicleParams {
+    /// The reference car: 1500 kg, 2500 kg·m², L = 2.6 m, CG 1.43 m ahead of
+    /// the rear axle (55 % front), linear tyres of 50 and 60 kN/rad, μ = 1.
+    pub fn car(kind: GeometryKind, speed_mps: f64, steering: &str) -> Self {
+        Self {
+            kind,
+            mass_kg: 1500.0,
+            yaw_inertia_kgm2: 2500.0,
+            wheelbase_m: 2.6,
+            cg_ahead_of_rear_m: 1.43,
+            front_tyre: format!("Linear(cornering_stiffness_n_per_rad: {CAR_CF:?})"),
+            rear_tyre: format!("Linear(cornering_stiffness_n_per_rad: {CAR_CR:?})"),
+            mu: 1.0,
+            speed_mps,
+            steering: steering.to_string(),
+            duration_s: 30.0,
+            dt_s: 0.001,
+            steady_after_s: 15.0,
+        }
+    }
+
+    /// RS frame masses, CG offsets and inertias that reproduce the rigid
+    /// body's mass, CG and yaw inertia: l₁ = l₂ = L/2, frame CGs at L/8 from
+    /// their axles, m₁ from m₁(L − c₁) + m₂c₂ = m x, and the frames' own
+    /// inertias sharing, by mass, what the parallel-axis terms leave of I.
+    pub fn frames(&self) -> [(f64, f64, f64); 2] {
+        let (m, l, x) = (self.mass_kg, self.wheelbase_m, self.cg_ahead_of_rear_m);
+        let c = l / 8.0;
+        let m1 = m * (x - c) / (l - 2.0 * c);
+        let m2 = m - m1;
+        let (d1, d2) = ((l - c) - x, x - c);
+        let own =
+            (self.yaw_inertia_kgm2 - m1 * d1 * d1 - m2 * d2 * d2).max(0.05 * self.yaw_inertia_kgm2);
+        [(m1, own * m1 / m, c), (m2, own * m2 / m, c)]
+    }
+
+    /// The scenario text.
+    pub fn to_ron(&self, name: &str) -> String {
+        let l = self.wheelbase_m;
+        let (geometry, bodies, drive) = match self.kind {
+            GeometryKind::Ackermann => (
+                format!("Ackermann(wheelbase_m: {l:?})"),
+                format!(
+                    "body: (mass_kg: {:?}, yaw_inertia_kgm2: {:?}, cg_from_axle_m: {:?}),",
+                    self.mass_kg, self.yaw_inertia_kgm2, self.cg_ahead_of_rear_m
+                ),
+                "Rear",
+            ),
+            GeometryKind::Explicit => (
+                format!("Explicit(wheelbase_m: {l:?})"),
+                format!(
+                    "body: (mass_kg: {:?}, yaw_inertia_kgm2: {:?}, cg_from_axle_m: {:?}),",
+                    self.mass_kg, self.yaw_inertia_kgm2, self.cg_ahead_of_rear_m
+                ),
+                "All",
+            ),
+            GeometryKind::Articulated => {
+                let [(m1, i1, c1), (m2, i2, c2)] = self.frames();
+                (
+                    format!("Articulated(l1_m: {:?}, l2_m: {:?})", l / 2.0, l / 2.0),
+                    format!(
+                        "front_frame: (mass_kg: {m1:?}, yaw_inertia_kgm2: {i1:?}, cg_from_axle_m: {c1:?}), rear_frame: (mass_kg: {m2:?}, yaw_inertia_kgm2: {i2:?}, cg_from_axle_m: {c2:?}), articulation: (stiffness_nm_per_rad: 2.0e6, damping_nms_per_rad: 1.0e5, max_torque_nm: 1.0e5),"
+                    ),
+                    "All",
+                )
+            }
+        };
+        format!(
+            r#"Scenario(
+    name: "{name}",
+    duration_s: {duration:?},
+    dt_s: {dt:?},
+    output_interval_s: 0.01,
+    vehicle: (
+        geometry: {geometry},
+        track_m: 1.5,
+        {bodies}
+        front_tyre: {ft},
+        rear_tyre: {rt},
+        drive: {drive},
+        max_drive_force_n: 8000.0,
+        max_steering_deg: 45.0,
+        steering_rate_degps: 60.0,
+    ),
+    terrain: (default_mu: {mu:?}),
+    driver: (steering: {steering}, speed: Constant({v:?})),
+    analysis: (steady_after_s: {steady:?}),
+)"#,
+            duration = self.duration_s,
+            dt = self.dt_s,
+            ft = self.front_tyre,
+            rt = self.rear_tyre,
+            mu = self.mu,
+            steering = self.steering,
+            v = self.speed_mps,
+            steady = self.steady_after_s,
+        )
+    }
+
+    /// The checked scenario; panics only if cosim's own parameters are out of range.
+    pub fn scenario(&self, name: &str) -> Result<Scenario, String> {
+        parse(&self.to_ron(name)).map_err(|(l, c, m)| format!("{name}:{l}:{c}: {m}"))
+    }
+}

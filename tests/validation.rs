@@ -1,0 +1,57 @@
+//! The committed reports under validation/ cannot drift from the code: a
+//! reduced-size `cosim validate --quick` recomputes each report's key figures
+//! (they come from anchor runs that the full reports also contain) and they
+//! must equal the committed keys.csv.
+//!
+//! Tolerance: the runs are deterministic, so on one machine the values agree
+//! exactly; keys.csv rounds to 1e-9 absolute, and 1e-6 relative leaves room
+//! for libm differences between machines while any change to the physics,
+//! the analysis or a report's parameters moves the keys by far more.
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use cosim::validate::read_keys;
+
+#[test]
+fn committed_reports_match_the_code() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let out = tempfile::tempdir().unwrap();
+    Command::cargo_bin("cosim")
+        .unwrap()
+        .arg("validate")
+        .arg("--quick")
+        .arg("-o")
+        .arg(out.path())
+        .arg("--scenarios")
+        .arg(root.join("scenarios"))
+        .assert()
+        .success();
+    for report in [
+        "physics_vs_theory",
+        "kinematic_replay",
+        "slip_percentage",
+        "geometry_ranking",
+    ] {
+        let committed = read_keys(&root.join("validation").join(report).join("keys.csv")).unwrap();
+        let fresh = read_keys(&out.path().join(report).join("keys.csv")).unwrap();
+        assert!(!fresh.is_empty(), "{report}: no key figures");
+        for (key, value) in &fresh {
+            let (_, expected) = committed.iter().find(|(k, _)| k == key).unwrap_or_else(|| {
+                panic!("{report}: key {key} is not in the committed report; run `cosim validate`")
+            });
+            let tol = 2e-9 + 1e-6 * expected.abs();
+            assert!(
+                (value - expected).abs() <= tol,
+                "{report}: {key} = {value}, committed {expected}; the report is stale: run `cosim validate`"
+            );
+        }
+    }
+    // paper.md is analytic: the quick run writes it whole; it must equal the committed one.
+    let fresh = std::fs::read_to_string(out.path().join("paper.md")).unwrap();
+    let committed = std::fs::read_to_string(root.join("validation/paper.md")).unwrap();
+    assert!(
+        fresh == committed,
+        "validation/paper.md is stale: run `cosim validate`"
+    );
+}
