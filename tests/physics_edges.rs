@@ -110,3 +110,179 @@ fn pure_pursuit_follows_a_circle() {
         .fold(0.0, f64::max);
     assert!(worst < 0.15, "off the circle by {worst} m");
 }
+
+fn assert_finite(trace: &cosim::simulate::Trace, what: &str) {
+    for (i, s) in trace.samples.iter().enumerate() {
+        let k = s.kin;
+        let all = [
+            k.x_m,
+            k.y_m,
+            k.theta_rad,
+            k.v_mps,
+            k.alpha_rad,
+            k.beta_rad,
+            k.yaw_rate_radps,
+            k.gamma_rad,
+            s.lat_accel_mps2,
+        ];
+        assert!(
+            all.iter().all(|v| v.is_finite()),
+            "{what}: sample {i} (t = {} s) not finite",
+            s.t_s
+        );
+        assert!(
+            s.wheels
+                .iter()
+                .all(|w| w.fy_n.is_finite() && w.fz_n.is_finite()),
+            "{what}: sample {i}"
+        );
+    }
+}
+
+/// Reversing at 2 m/s on a 5° lock: the vehicle backs round a circle. With
+/// the paper's definitions the velocity points against the wheels, so α and β
+/// read about 180°; the replay still reproduces the path (eq. (1) with
+/// α ≈ π drives backwards), to 0.1 % of the distance.
+#[test]
+fn reversing_backs_round_a_circle() {
+    let text = car(
+        "AngleDeg(5.0)",
+        "Constant(-2.0)",
+        "(x_m: 0.0, y_m: 0.0, heading_deg: 0.0, speed_mps: 0.0)",
+        20.0,
+    );
+    let s = scenario(&text);
+    let trace = simulate(&s).unwrap();
+    assert_finite(&trace, "reversing");
+    let last = trace.samples.last().unwrap();
+    assert!(
+        (last.kin.v_along_mps + 2.0).abs() < 0.05,
+        "v_along = {}",
+        last.kin.v_along_mps
+    );
+    assert!(
+        last.kin.alpha_rad.abs() > 3.0,
+        "α = {} rad while reversing",
+        last.kin.alpha_rad
+    );
+    let a =
+        cosim::analysis::analyse(&s.vehicle.geometry, &trace.samples, 10.0, None, None).unwrap();
+    assert!(
+        a.replay.final_error_m() < 1e-3 * a.distance_m,
+        "replay {} m over {} m",
+        a.replay.final_error_m(),
+        a.distance_m
+    );
+}
+
+/// Zero steering drives straight: no yaw, no slip (|α|, |β| < 1e-9 rad), and
+/// the PER is reported as undefined, not as NaN.
+#[test]
+fn zero_steering_drives_straight() {
+    let s = scenario(&car(
+        "AngleDeg(0.0)",
+        "Constant(5.0)",
+        "(x_m: 0.0, y_m: 0.0, heading_deg: 30.0)",
+        10.0,
+    ));
+    let trace = simulate(&s).unwrap();
+    assert_finite(&trace, "straight");
+    let last = trace.samples.last().unwrap();
+    assert!(last.kin.alpha_rad.abs() < 1e-9 && last.kin.beta_rad.abs() < 1e-9);
+    assert!(
+        (last.kin.y_m / last.kin.x_m - 30f64.to_radians().tan()).abs() < 1e-9,
+        "left its heading"
+    );
+    let a = cosim::analysis::analyse(&s.vehicle.geometry, &trace.samples, 5.0, None, None).unwrap();
+    assert!(a.steady.per_measured.is_none() && a.k.is_none());
+}
+
+/// Full lock (40°) at walking pace and μ = 0.05 at speed: finite throughout,
+/// the low-μ run saturates (|a_y| ≤ 1.02 μ g) and runs wide.
+#[test]
+fn full_lock_and_ice() {
+    let lock = simulate(&scenario(&car(
+        "AngleDeg(40.0)",
+        "Constant(1.5)",
+        "(x_m: 0.0, y_m: 0.0)",
+        20.0,
+    )))
+    .unwrap();
+    assert_finite(&lock, "full lock");
+    let r = lock
+        .samples
+        .last()
+        .map(|s| s.kin.v_mps / s.kin.yaw_rate_radps)
+        .unwrap();
+    // Ideal R = L / tan 40° = 3.10 m; slip at 0.07 g adds little.
+    assert!((r - 2.6 / 40f64.to_radians().tan()).abs() < 0.1, "R = {r}");
+
+    let ice = car(
+        "Radius(50.0)",
+        "Constant(10.0)",
+        "(x_m: 0.0, y_m: -50.0)",
+        20.0,
+    )
+    .replace("default_mu: 0.8", "default_mu: 0.05");
+    let trace = simulate(&scenario(&ice)).unwrap();
+    assert_finite(&trace, "ice");
+    assert!(trace
+        .samples
+        .iter()
+        .all(|s| s.lat_accel_mps2.abs() <= 1.02 * 0.05 * 9.81));
+    let last = trace.samples.last().unwrap();
+    assert!(
+        last.kin.x_m.hypot(last.kin.y_m) > 60.0,
+        "does not run wide on μ = 0.05"
+    );
+}
+
+/// A patch edge exactly under the wheels: the car starts with its front
+/// axle on the edge of a μ = 0.3 patch (a point on the edge counts as inside)
+/// and drives across a sequence of edges; every sample is finite and μ under
+/// each wheel is one of the two values.
+#[test]
+fn patch_edge_under_a_wheel() {
+    let text = car("AngleDeg(0.0)", "Constant(3.0)", "(x_m: 0.0, y_m: 0.0)", 6.0).replace(
+        "terrain: (default_mu: 0.8)",
+        "terrain: (default_mu: 0.8, patches: [(name: \"wet\", mu: 0.3, x_m: 4.1, y_m: 0.0, shape: Rectangle(width_m: 3.0, height_m: 10.0))])",
+    );
+    let trace = simulate(&scenario(&text)).unwrap();
+    assert_finite(&trace, "edge");
+    // Front axle at x = 2.6 m at t = 0: exactly on the edge at x = 4.1 − 1.5.
+    assert_eq!(
+        trace.samples[0].wheels[0].mu, 0.3,
+        "a point on the edge is inside"
+    );
+    assert!(trace
+        .samples
+        .iter()
+        .all(|s| s.wheels.iter().all(|w| w.mu == 0.3 || w.mu == 0.8)));
+}
+
+/// The divergence guard: a state past the bounds (here a start at 150 m/s,
+/// which the scenario check would refuse, so the check is bypassed) stops the
+/// run at once with the step, time and cause, and keeps only finite samples.
+/// (A diverging time step cannot be provoked through the tyres: their force
+/// is capped at μ·F_z, so an over-long step cannot make the state grow
+/// without bound; the scenario check's dt bound keeps the step below the
+/// tyre time constant so that it does not oscillate either.)
+#[test]
+fn divergence_is_caught() {
+    let mut s = scenario(&car(
+        "AngleDeg(5.0)",
+        "Constant(5.0)",
+        "(x_m: 0.0, y_m: 0.0)",
+        20.0,
+    ));
+    s.start.speed_mps = Some(150.0);
+    let Err(partial) = simulate(&s) else {
+        panic!("150 m/s must trip the guard")
+    };
+    let msg = partial.error.to_string();
+    assert_eq!(
+        msg,
+        "simulation diverged at step 0 (t = 0.0000 s): speed 150.0 m/s above the bound of 100 m/s"
+    );
+    assert_finite(&partial.trace, "partial");
+}

@@ -1,0 +1,482 @@
+//! Bad scenarios: every mutation of every committed scenario is either a
+//! valid scenario or exactly one located message — never a panic.
+//!
+//! The default run takes a fast subset (400 cases); the full suite of
+//! 12 000 cases is `cargo test --release --test bad_input -- --ignored`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command as Std;
+
+use assert_cmd::Command;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+
+fn scenario_files() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> =
+        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+            .collect();
+    v.sort();
+    v
+}
+
+/// Byte ranges of the numeric literals of a RON text, outside comments and strings.
+fn numbers(text: &str) -> Vec<(usize, usize)> {
+    let b = text.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'"' => {
+                i += 1;
+                while i < b.len() && b[i] != b'"' {
+                    i += 1;
+                }
+                i += 1;
+            }
+            c if c.is_ascii_digit()
+                || (c == b'-' && b.get(i + 1).is_some_and(|d| d.is_ascii_digit())) =>
+            {
+                let prev_ident = i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_');
+                let start = i;
+                i += 1;
+                while i < b.len() && (b[i].is_ascii_digit() || b"._eE+-".contains(&b[i])) {
+                    i += 1;
+                }
+                if !prev_ident {
+                    out.push((start, i));
+                }
+            }
+            _ => i += 1,
+        }
+    }
+    out
+}
+
+/// Which bytes are code (not inside a comment or a string).
+fn code_mask(text: &str) -> Vec<bool> {
+    let b = text.as_bytes();
+    let mut mask = vec![true; b.len()];
+    let mut i = 0;
+    while i < b.len() {
+        let start = i;
+        if b[i] == b'/' && b.get(i + 1) == Some(&b'/') {
+            while i < b.len() && b[i] != b'\n' {
+                i += 1;
+            }
+        } else if b[i] == b'"' {
+            i += 1;
+            while i < b.len() && b[i] != b'"' {
+                i += 1;
+            }
+            i += 1;
+        } else {
+            i += 1;
+            continue;
+        }
+        for m in &mut mask[start..i.min(b.len())] {
+            *m = false;
+        }
+    }
+    mask
+}
+
+/// Byte ranges of the `key: value` entries (key start to the comma after the value).
+fn keys(text: &str) -> Vec<(usize, usize, String)> {
+    let b = text.as_bytes();
+    let code = code_mask(text);
+    let mut out = Vec::new();
+    for (i, w) in b.windows(2).enumerate() {
+        if code[i + 1] && w[1] == b':' && (w[0].is_ascii_alphanumeric() || w[0] == b'_') {
+            let mut s = i;
+            while s > 0 && (b[s - 1].is_ascii_alphanumeric() || b[s - 1] == b'_') {
+                s -= 1;
+            }
+            // The value runs to the next comma or newline at this nesting level.
+            let (mut e, mut depth) = (i + 2, 0i32);
+            while e < b.len() {
+                match b[e] {
+                    b'(' | b'[' => depth += 1,
+                    b')' | b']' if depth == 0 => break,
+                    b')' | b']' => depth -= 1,
+                    b',' if depth == 0 => {
+                        e += 1;
+                        break;
+                    }
+                    _ => {}
+                }
+                e += 1;
+            }
+            out.push((s, e, text[s..i + 1].to_string()));
+        }
+    }
+    out
+}
+
+/// What a mutation is expected to give.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Expect {
+    /// Must be rejected.
+    Error,
+    /// Valid or rejected; never a panic.
+    Either,
+}
+
+fn mutate(text: &str, rng: &mut StdRng) -> (Vec<u8>, Expect, String) {
+    let nums = numbers(text);
+    let ks = keys(text);
+    let pick_num = |rng: &mut StdRng| nums[rng.random_range(0..nums.len())];
+    let pick_key = |rng: &mut StdRng| ks[rng.random_range(0..ks.len())].clone();
+    let splice = |a: usize, b: usize, with: &str| {
+        format!("{}{}{}", &text[..a], with, &text[b..]).into_bytes()
+    };
+    match rng.random_range(0..12) {
+        0 => {
+            let (a, b) = pick_num(rng);
+            let bad = ["NaN", "inf", "-inf", "1e400", "-1e400"][rng.random_range(0..5)];
+            (splice(a, b, bad), Expect::Error, format!("number -> {bad}"))
+        }
+        1 => {
+            let (a, b) = pick_num(rng);
+            let v = [
+                "1e300",
+                "-1e300",
+                "1e-300",
+                "-1e-300",
+                "0",
+                "-0.0",
+                "-1",
+                "123456789012",
+                "0.0000001",
+            ][rng.random_range(0..9)];
+            (splice(a, b, v), Expect::Either, format!("number -> {v}"))
+        }
+        2 => {
+            let (a, b, k) = pick_key(rng);
+            (splice(a, b, ""), Expect::Either, format!("delete {k}"))
+        }
+        3 => {
+            let (a, b, k) = pick_key(rng);
+            let entry = &text[a..b];
+            let entry = if entry.trim_end().ends_with(',') {
+                entry.to_string()
+            } else {
+                format!("{entry},")
+            };
+            (
+                splice(a, a, &entry),
+                Expect::Error,
+                format!("duplicate {k}"),
+            )
+        }
+        4 => {
+            let at = rng.random_range(0..text.len());
+            let at = (0..=at)
+                .rev()
+                .find(|&i| text.is_char_boundary(i))
+                .unwrap_or(0);
+            let junk = ["(", ")", "]", ",,", ":", "\"", "@", "Some(", "/*"][rng.random_range(0..9)];
+            (
+                splice(at, at, junk),
+                Expect::Either,
+                format!("insert {junk:?} at {at}"),
+            )
+        }
+        5 => {
+            let (a, b) = pick_num(rng);
+            (
+                splice(a, b, "\"twelve\""),
+                Expect::Error,
+                "number -> string".into(),
+            )
+        }
+        6 => {
+            let (a, _, _) = pick_key(rng);
+            (
+                splice(a, a, "unknown_field_xyz: 1.0, "),
+                Expect::Error,
+                "unknown field".into(),
+            )
+        }
+        7 => {
+            let cut = rng.random_range(0..text.len());
+            let cut = (0..=cut)
+                .rev()
+                .find(|&i| text.is_char_boundary(i))
+                .unwrap_or(0);
+            (
+                text.as_bytes()[..cut].to_vec(),
+                Expect::Either,
+                format!("truncate at {cut}"),
+            )
+        }
+        8 => {
+            let mut bytes = text.as_bytes().to_vec();
+            let at = rng.random_range(0..bytes.len());
+            bytes.insert(at, 0xff);
+            (bytes, Expect::Error, "invalid UTF-8".into())
+        }
+        9 => {
+            // A physically impossible value for a named positive parameter.
+            let targets = [
+                "mass_kg",
+                "yaw_inertia_kgm2",
+                "wheelbase_m",
+                "l1_m",
+                "track_m",
+                "mu",
+                "default_mu",
+                "dt_s",
+                "duration_s",
+                "cornering_stiffness_n_per_rad",
+                "radius_m",
+                "width_m",
+            ];
+            let hits: Vec<_> = ks
+                .iter()
+                .filter(|k| targets.iter().any(|t| k.2 == *t))
+                .collect();
+            let (a, b, k) = hits[rng.random_range(0..hits.len())].clone();
+            let bad = ["-1.0", "0.0", "-1e6"][rng.random_range(0..3)];
+            let end = if text[a..b].trim_end().ends_with(',') {
+                ","
+            } else {
+                ""
+            };
+            (
+                splice(a, b, &format!("{k}: {bad}{end}")),
+                Expect::Error,
+                format!("{k}: {bad}"),
+            )
+        }
+        10 => {
+            // Steering far beyond any lock.
+            let expect = if text.contains("max_steering_deg: ") {
+                Expect::Error
+            } else {
+                Expect::Either
+            };
+            (
+                text.replacen("max_steering_deg: ", "max_steering_deg: 61.0, _was: ", 1)
+                    .into_bytes(),
+                expect,
+                "lock beyond 60".into(),
+            )
+        }
+        _ => {
+            let (a, b, k) = pick_key(rng);
+            (
+                splice(a, b, &format!("{k}: [1, 2, 3],")),
+                Expect::Error,
+                format!("{k}: wrong type"),
+            )
+        }
+    }
+}
+
+fn check_case(path: &Path, expect: Expect, what: &str) {
+    let result = std::panic::catch_unwind(|| cosim::scenario::load(path));
+    let result = result.unwrap_or_else(|_| panic!("panic on mutation {what}"));
+    match result {
+        Ok(s) => {
+            assert_eq!(expect, Expect::Either, "mutation {what} was accepted");
+            // A valid mutant must also step without a panic.
+            let mut sim = cosim::simulate::build(&s);
+            for _ in 0..50 {
+                if sim.step().is_err() {
+                    break;
+                }
+            }
+        }
+        Err(e) => {
+            let msg = e.to_string();
+            let prefix = format!("{}:", path.display());
+            assert!(msg.starts_with(&prefix), "mutation {what}: {msg}");
+            let rest: Vec<&str> = msg[prefix.len()..].splitn(3, ':').collect();
+            assert!(
+                rest.len() == 3
+                    && rest[0].parse::<usize>().is_ok()
+                    && rest[1].parse::<usize>().is_ok(),
+                "mutation {what}: no LINE:COL in {msg}"
+            );
+            assert!(
+                !msg.contains('\n'),
+                "mutation {what}: more than one line: {msg}"
+            );
+        }
+    }
+}
+
+fn fuzz(cases: usize, seed: u64) {
+    let dir = tempfile::tempdir().unwrap();
+    let texts: Vec<String> = scenario_files()
+        .iter()
+        .map(|p| std::fs::read_to_string(p).unwrap())
+        .collect();
+    let mut rng = StdRng::seed_from_u64(seed);
+    let path = dir.path().join("mutant.ron");
+    for i in 0..cases {
+        let text = &texts[i % texts.len()];
+        let (bytes, expect, what) = mutate(text, &mut rng);
+        std::fs::write(&path, &bytes).unwrap();
+        check_case(&path, expect, &format!("#{i} ({what})"));
+    }
+}
+
+#[test]
+fn mutated_scenarios_fast_subset() {
+    fuzz(400, 1);
+}
+
+#[test]
+#[ignore = "12 000 cases: run with --ignored"]
+fn mutated_scenarios_full() {
+    fuzz(12_000, 2);
+}
+
+/// The messages name the field and its valid range, at its line and column.
+#[test]
+fn targeted_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/mine_turn.ron"),
+    )
+    .unwrap();
+    let cases = [
+        (
+            "mu: 0.2,",
+            "mu: 0.0,",
+            "terrain.patches[1].mu = 0 is outside its valid range (0, 2]",
+        ),
+        (
+            "dt_s: 0.001,",
+            "dt_s: -0.001,",
+            "dt_s = -0.001 is outside its valid range (0, 0.05] s",
+        ),
+        (
+            "dt_s: 0.001,",
+            "dt_s: 0.02,",
+            "dt_s = 0.02 is too large for stable tyre dynamics: valid range (0, 0.008",
+        ),
+        (
+            "Radius(15.0)",
+            "AngleDeg(50.0)",
+            "driver.steering = 50 deg is beyond the steering lock: valid range [-42, 42] deg",
+        ),
+        (
+            "Circle(radius_m: 6.0)",
+            "Polygon(points: [(0.0, 0.0), (2.0, 1.0), (0.0, 2.0), (1.0, 1.0)])",
+            "terrain.patches[1].shape.points must be a convex polygon",
+        ),
+        (
+            "Circle(radius_m: 6.0)",
+            "Circle(radius_m: 0.0)",
+            "terrain.patches[1].shape.radius_m = 0 is outside its valid range (0, 1000000] m",
+        ),
+        (
+            "name: \"mine_turn\"",
+            "name: \"../escape\"",
+            "is not a valid scenario name",
+        ),
+        (
+            "mass_kg: 20000.0",
+            "mass_kg: NaN",
+            "vehicle.rear_frame.mass_kg = NaN is outside its valid range (0, 1000000] kg",
+        ),
+    ];
+    for (from, to, expected) in cases {
+        assert!(base.contains(from), "{from}");
+        let text = base.replacen(from, to, 1);
+        let path = dir.path().join("bad.ron");
+        std::fs::write(&path, &text).unwrap();
+        let offset = text.find(to).unwrap();
+        let line =
+            text[..offset].lines().count().max(1) + usize::from(text[..offset].ends_with('\n'));
+        let err = Command::cargo_bin("cosim")
+            .unwrap()
+            .arg("check")
+            .arg(&path)
+            .assert()
+            .code(2)
+            .get_output()
+            .stderr
+            .clone();
+        let msg = String::from_utf8(err).unwrap();
+        assert!(msg.contains(expected), "{to}: {msg}");
+        assert!(
+            msg.contains(&format!("bad.ron:{line}:")),
+            "{to}: expected line {line}: {msg}"
+        );
+    }
+}
+
+/// A 100 MB file is refused at once, without reading it into a parser.
+#[test]
+fn huge_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("huge.ron");
+    let f = std::fs::File::create(&path).unwrap();
+    f.set_len(100 * 1024 * 1024).unwrap();
+    let err = Command::cargo_bin("cosim")
+        .unwrap()
+        .arg("check")
+        .arg(&path)
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
+    let msg = String::from_utf8(err).unwrap();
+    assert!(
+        msg.contains("huge.ron:1:1:") && msg.contains("at most 1048576 bytes"),
+        "{msg}"
+    );
+}
+
+/// A run killed with SIGKILL at any moment leaves the earlier result intact.
+#[test]
+fn sigkill_mid_run_keeps_the_earlier_result() {
+    let out = tempfile::tempdir().unwrap();
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/mine_turn.ron");
+    let bin = assert_cmd::cargo::cargo_bin("cosim");
+    Command::cargo_bin("cosim")
+        .unwrap()
+        .arg("run")
+        .arg(&scenario)
+        .arg("-o")
+        .arg(out.path())
+        .assert()
+        .success();
+    let result = out.path().join("mine_turn");
+    let read = |f: &str| std::fs::read(result.join(f)).unwrap();
+    let (summary, trace) = (read("summary.csv"), read("trace.csv"));
+    for delay_ms in [20u64, 150, 300, 500, 800] {
+        let mut child = Std::new(&bin)
+            .arg("run")
+            .arg(&scenario)
+            .arg("-o")
+            .arg(out.path())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill(); // SIGKILL on Unix
+        let _ = child.wait();
+        // Either the kill came first (old result) or the run finished (an
+        // identical new one, runs are deterministic): never half of one.
+        assert_eq!(read("summary.csv"), summary, "killed after {delay_ms} ms");
+        assert!(read("trace.csv") == trace, "killed after {delay_ms} ms");
+        for f in ["report.md", "paths.svg", "slip.svg", "errors.svg", "k.svg"] {
+            assert!(
+                result.join(f).is_file(),
+                "{f} missing after a kill at {delay_ms} ms"
+            );
+        }
+    }
+}
