@@ -3,7 +3,7 @@
 use crate::physics::driver::interpolate;
 use crate::physics::driver::{SpeedSpec, SteeringCommand};
 use crate::physics::vehicle::InitialState;
-use crate::physics::world::{Diverged, Sample, Simulation, StepSettings};
+use crate::physics::world::{Batch, Diverged, Sample, Simulation, StepSettings, VehicleSetup};
 use crate::scenario::Scenario;
 
 /// The samples of a run, one per output interval, the first at t = 0 and the
@@ -27,6 +27,11 @@ pub struct PartialRun {
 
 /// Builds the simulation of a scenario.
 pub fn build(s: &Scenario) -> Simulation {
+    Simulation::new(vehicle_setup(s), settings(s))
+}
+
+/// The vehicle of a scenario, ready to be put into a world.
+pub fn vehicle_setup(s: &Scenario) -> VehicleSetup {
     let geometry = s.vehicle.geometry;
     let lock = s.vehicle.max_steering_deg.to_radians();
     let mut steering =
@@ -50,17 +55,80 @@ pub fn build(s: &Scenario) -> Simulation {
         gamma_rad: gamma0,
         speed_mps: s.start.speed_mps.unwrap_or(target0),
     };
-    Simulation::new(
-        s.vehicle.clone(),
-        s.build_terrain(),
+    VehicleSetup {
+        spec: s.vehicle.clone(),
+        terrain: s.build_terrain(),
         steering,
-        s.driver.speed.clone(),
+        speed: s.driver.speed.clone(),
         init,
-        StepSettings {
-            dt_s: s.dt_s,
-            substeps: s.substeps,
-        },
-    )
+    }
+}
+
+/// The step settings of a scenario: runs that share them can share a world.
+pub fn settings(s: &Scenario) -> StepSettings {
+    StepSettings {
+        dt_s: s.dt_s,
+        substeps: s.substeps,
+    }
+}
+
+/// Runs scenarios that share their step settings in one rapier world
+/// ([`Batch`]); each result equals what [`simulate`] gives for it alone.
+///
+/// Panics if the scenarios' step settings differ (group them with [`settings`]).
+pub fn simulate_batch(scenarios: &[&Scenario]) -> Vec<Result<Trace, Box<PartialRun>>> {
+    let Some(first) = scenarios.first() else {
+        return Vec::new();
+    };
+    let common = settings(first);
+    assert!(
+        scenarios.iter().all(|s| settings(s) == common),
+        "a batch shares one step setting"
+    );
+    let mut batch = Batch::new(common);
+    let mut runs: Vec<(u64, u64, Vec<Sample>, Option<Diverged>)> =
+        Vec::with_capacity(scenarios.len());
+    for s in scenarios {
+        batch.add(vehicle_setup(s));
+        runs.push((
+            s.steps(),
+            s.output_stride() as u64,
+            Vec::with_capacity((s.steps() / s.output_stride() as u64 + 2) as usize),
+            None,
+        ));
+    }
+    let plan: Vec<(u64, u64)> = runs.iter().map(|r| (r.0, r.1)).collect();
+    let mut i = 0u64;
+    while batch.active() > 0 {
+        let record = |slot: usize| i % plan[slot].1 == 0 || i == plan[slot].0;
+        for (slot, r) in batch.step(record).into_iter().enumerate() {
+            let (steps, _, samples, error) = &mut runs[slot];
+            match r {
+                Some(Ok(sample)) => {
+                    samples.extend(sample);
+                    if i == *steps {
+                        batch.remove(slot);
+                    }
+                }
+                Some(Err(e)) => *error = Some(e),
+                None => {}
+            }
+        }
+        i += 1;
+    }
+    runs.into_iter()
+        .zip(scenarios)
+        .map(|((_, _, samples, error), s)| {
+            let trace = Trace {
+                samples,
+                patch_names: s.terrain.patches.iter().map(|p| p.name.clone()).collect(),
+            };
+            match error {
+                None => Ok(trace),
+                Some(error) => Err(Box::new(PartialRun { error, trace })),
+            }
+        })
+        .collect()
 }
 
 /// Runs `s` to its end. On divergence returns the samples so far.
@@ -77,12 +145,8 @@ pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
         .collect::<Vec<_>>();
     for i in 0..=steps {
         // The step at i = steps is taken only to read the final state.
-        match sim.step() {
-            Ok(sample) => {
-                if i % stride == 0 || i == steps {
-                    samples.push(sample);
-                }
-            }
+        match sim.step_recording(i % stride == 0 || i == steps) {
+            Ok(sample) => samples.extend(sample),
             Err(error) => {
                 return Err(Box::new(PartialRun {
                     error,
@@ -130,7 +194,11 @@ pub struct Outcome {
 
 /// Simulates `s` and analyses the trace: the whole of a run but its files.
 pub fn run_and_analyse(s: &Scenario) -> Result<Outcome, RunFailure> {
-    let trace = simulate(s).map_err(RunFailure::Diverged)?;
+    analyse_trace(s, simulate(s).map_err(RunFailure::Diverged)?)
+}
+
+/// Analyses the trace of a run of `s`.
+pub fn analyse_trace(s: &Scenario, trace: Trace) -> Result<Outcome, RunFailure> {
     let analysis = crate::analysis::analyse(
         &s.vehicle.geometry,
         &trace.samples,

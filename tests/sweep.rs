@@ -122,3 +122,38 @@ fn a_wrong_field_path_is_bad_input() {
         "{msg}"
     );
 }
+
+/// Vehicles batched into one rapier world give exactly the samples they give
+/// alone: every geometry, different terrains and run lengths in one batch.
+#[test]
+fn batched_runs_equal_unbatched_runs() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut scenarios: Vec<cosim::scenario::Scenario> = [
+        "paper_turn_ackermann",
+        "paper_turn_articulated",
+        "paper_turn_explicit",
+        "patch_crossing",
+    ]
+    .iter()
+    .map(|n| cosim::scenario::load(&dir.join(format!("{n}.ron"))).unwrap())
+    .collect();
+    // Different lengths, so that vehicles leave the world at different steps.
+    for (i, s) in scenarios.iter_mut().enumerate() {
+        s.duration_s = 3.0 + i as f64;
+        s.substeps = 4;
+    }
+    let refs: Vec<&cosim::scenario::Scenario> = scenarios.iter().collect();
+    let batched = cosim::simulate::simulate_batch(&refs);
+    for (s, b) in scenarios.iter().zip(batched) {
+        let alone = cosim::simulate::simulate(s).unwrap();
+        let b = b.unwrap();
+        assert_eq!(alone.samples.len(), b.samples.len(), "{}", s.name);
+        for (i, (x, y)) in alone.samples.iter().zip(&b.samples).enumerate() {
+            assert!(
+                x == y,
+                "{}: sample {i} differs between batched and alone",
+                s.name
+            );
+        }
+    }
+}

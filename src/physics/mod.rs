@@ -12,4 +12,4 @@ pub mod tyre;
 pub mod vehicle;
 pub mod world;
 
-pub use world::{Diverged, Sample, Simulation, StepSettings, WheelSample};
+pub use world::{Batch, Diverged, Sample, Simulation, StepSettings, WheelSample};

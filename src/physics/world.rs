@@ -76,9 +76,10 @@ pub struct StepSettings {
     pub substeps: usize,
 }
 
-/// One vehicle in its own rapier world.
-pub struct Simulation {
-    world: PhysicsWorld,
+/// The state of one vehicle in a rapier world: its bodies, driver, actuator
+/// and the memory of the load transfer. The world itself is held by
+/// [`Simulation`] (one vehicle) or [`Batch`] (many vehicles that never touch).
+pub struct Vehicle {
     spec: VehicleSpec,
     bodies: VehicleBodies,
     wheels: [Wheel; 4],
@@ -94,25 +95,48 @@ pub struct Simulation {
     /// the previous step, in the carrying body's frame, for the load transfer.
     prev_axle_fy_n: [f64; 2],
     prev_fx_n: [f64; 2],
+    /// Wheel steer angles (rad) for `steer_gamma_rad`, with their cos and sin.
+    steer_gamma_rad: f64,
+    steer_rad: [f64; 4],
+    steer_cs: [(f64, f64); 4],
     t_s: f64,
     step: u64,
     dt_s: f64,
 }
 
-impl Simulation {
-    /// Builds the world and spawns the vehicle. Inputs are assumed validated.
-    pub fn new(
-        spec: VehicleSpec,
-        terrain: Terrain,
-        steering: SteeringCommand,
-        speed: SpeedSpec,
-        init: InitialState,
-        settings: StepSettings,
-    ) -> Self {
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::ZERO; // a top-down plane: weight enters only as F_z
-        world.integration_parameters.dt = settings.dt_s;
-        world.integration_parameters.num_solver_iterations = settings.substeps;
+/// Everything needed to put a vehicle into a world.
+pub struct VehicleSetup {
+    /// The vehicle (validated).
+    pub spec: VehicleSpec,
+    /// Its terrain.
+    pub terrain: Terrain,
+    /// Its steering command.
+    pub steering: SteeringCommand,
+    /// Its target speed.
+    pub speed: SpeedSpec,
+    /// Its initial state.
+    pub init: InitialState,
+}
+
+/// A rapier world for a top-down plane.
+fn new_world(settings: StepSettings) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO; // a top-down plane: weight enters only as F_z
+    world.integration_parameters.dt = settings.dt_s;
+    world.integration_parameters.num_solver_iterations = settings.substeps;
+    world
+}
+
+impl Vehicle {
+    /// Spawns the vehicle's bodies into `world`.
+    fn spawn(setup: VehicleSetup, world: &mut PhysicsWorld, dt_s: f64) -> Self {
+        let VehicleSetup {
+            spec,
+            terrain,
+            steering,
+            speed,
+            init,
+        } = setup;
         let bodies = spec.spawn(&init, &mut world.bodies, &mut world.impulse_joints);
         // rapier merges the additional mass properties only at the first step;
         // do it now so that the readings at t = 0 use the true centre of mass.
@@ -121,7 +145,6 @@ impl Simulation {
         }
         let wheels = spec.wheels();
         Self {
-            world,
             mass_kg: spec.mass_kg(),
             wheels,
             bodies,
@@ -133,9 +156,12 @@ impl Simulation {
             gamma_rate_radps: 0.0,
             prev_axle_fy_n: [0.0; 2],
             prev_fx_n: [0.0; 2],
+            steer_gamma_rad: f64::NAN,
+            steer_rad: [0.0; 4],
+            steer_cs: [(1.0, 0.0); 4],
             t_s: 0.0,
             step: 0,
-            dt_s: settings.dt_s,
+            dt_s,
             spec,
         }
     }
@@ -151,11 +177,11 @@ impl Simulation {
     }
 
     /// Current sensor readings.
-    pub fn kinematics(&self) -> Kinematics {
+    pub fn kinematics(&self, bodies: &RigidBodySet) -> Kinematics {
         read_kinematics(
             &self.spec.geometry,
-            &self.world.bodies[self.bodies.rear],
-            &self.world.bodies[self.bodies.front],
+            &bodies[self.bodies.rear],
+            &bodies[self.bodies.front],
             self.gamma_rad,
             self.gamma_rate_radps,
         )
@@ -175,22 +201,45 @@ impl Simulation {
         }
     }
 
-    /// Advances one step; returns the state at the start of the step with the
-    /// forces applied over it.
-    pub fn step(&mut self) -> Result<Sample, Diverged> {
+    /// Reads the sensors, runs the driver and applies this step's wheel
+    /// forces; returns the state at the start of the step with the forces
+    /// applied over it. The world is stepped after this, then [`Self::advance`].
+    fn apply(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        joints: &mut ImpulseJointSet,
+        record: bool,
+    ) -> Result<Option<Sample>, Diverged> {
         let geometry = self.spec.geometry;
-        let kin = self.kinematics();
-        self.check(&kin)?;
+        // What the driver and the guard need, without trigonometry: the full
+        // sensor reading (α, β, θ by atan2) is made only for recorded samples.
+        let (p_r, rot_r, v_r, yaw) = {
+            let rb = &bodies[self.bodies.rear];
+            let p = rb.translation();
+            (p, *rb.rotation(), rb.velocity_at_point(p), rb.angvel())
+        };
+        self.check(p_r, rot_r, v_r, yaw)?;
+        let kin = record.then(|| self.kinematics(bodies));
+        // Rear wheel direction: θ, or θ − γ for ES.
+        let rear_dir = match geometry {
+            Geometry::Explicit { .. } => {
+                let (s, c) = self.gamma_rad.sin_cos();
+                Vector::new(rot_r.re * c + rot_r.im * s, rot_r.im * c - rot_r.re * s)
+            }
+            _ => Vector::new(rot_r.re, rot_r.im),
+        };
+        let v_along = v_r.dot(rear_dir);
 
         // Driver: steering command through the actuator's rate limit and lock.
         let lock = self.spec.max_steering_deg.to_radians();
-        let path_heading = match geometry {
-            Geometry::Explicit { .. } => kin.theta_rad - self.gamma_rad,
-            _ => kin.theta_rad,
+        let path_heading = if matches!(self.steering, SteeringCommand::Pursuit(_)) {
+            rear_dir.y.atan2(rear_dir.x)
+        } else {
+            0.0 // unused by fixed and profiled steering
         };
         let command =
             self.steering
-                .gamma_rad(&geometry, self.t_s, kin.x_m, kin.y_m, path_heading, lock);
+                .gamma_rad(&geometry, self.t_s, p_r.x, p_r.y, path_heading, lock);
         let max_delta = self.spec.steering_rate_degps.to_radians() * self.dt_s;
         let delta = (command - self.gamma_rad).clamp(-max_delta, max_delta);
         self.gamma_rate_radps = delta / self.dt_s;
@@ -199,7 +248,7 @@ impl Simulation {
         self.gamma_rad += delta;
         if let Some(j) = self.bodies.joint {
             let a = self.spec.articulation;
-            if let Some(joint) = self.world.impulse_joints.get_mut(j, true) {
+            if let Some(joint) = joints.get_mut(j, true) {
                 joint.data.set_motor_position(
                     JointAxis::AngX,
                     self.gamma_rad,
@@ -213,15 +262,20 @@ impl Simulation {
         let target = self.target_speed();
         let drive = self.controller.force_n(
             target,
-            kin.v_along_mps,
+            v_along,
             self.mass_kg,
             self.spec.max_drive_force_n,
             self.dt_s,
         );
         let n_driven = self.wheels.iter().filter(|w| w.driven).count().max(1) as f64;
 
-        // Wheel forces.
-        let steer = self.spec.steer_angles_rad(gamma_step);
+        // Wheel forces. The wheel angles change only with γ: keep their
+        // cosines and sines between steps.
+        if gamma_step != self.steer_gamma_rad {
+            self.steer_gamma_rad = gamma_step;
+            self.steer_rad = self.spec.steer_angles_rad(gamma_step);
+            self.steer_cs = self.steer_rad.map(|d| (d.cos(), d.sin()));
+        }
         let h = self.spec.cg_height_m;
         let (track, length) = (self.spec.track_m, geometry.length_m());
         let vmin = self.spec.min_slip_speed_mps;
@@ -230,7 +284,7 @@ impl Simulation {
         let mut axle_fx = [0.0; 2];
         let mut total_force = Vector::ZERO;
         for handle in [self.bodies.rear, self.bodies.front] {
-            let rb = &mut self.world.bodies[handle];
+            let rb = &mut bodies[handle];
             rb.reset_forces(false);
             rb.reset_torques(false);
         }
@@ -243,13 +297,14 @@ impl Simulation {
                 Axle::Front => 0,
                 Axle::Rear => 1,
             };
-            let rb = &self.world.bodies[handle];
-            let body_angle = rb.rotation().angle();
+            let rb = &bodies[handle];
+            let rot = *rb.rotation();
             let p = *rb.position() * w.local;
             let v = rb.velocity_at_point(p);
-            let psi = body_angle + steer[i];
-            let e = Vector::new(psi.cos(), psi.sin());
-            let n = Vector::new(-psi.sin(), psi.cos());
+            // Wheel heading = body rotation ∘ steer angle.
+            let (cd, sd) = self.steer_cs[i];
+            let e = Vector::new(rot.re * cd - rot.im * sd, rot.im * cd + rot.re * sd);
+            let n = Vector::new(-e.y, e.x);
             let (v_long, v_lat) = (v.dot(e), v.dot(n));
             let slip = v_lat.atan2(v_long.abs().max(vmin));
             let surface = self.terrain.surface_at(p.x, p.y);
@@ -270,7 +325,7 @@ impl Simulation {
             let f = e * fx + n * fy;
             total_force += f;
             // In the carrying body's frame, for next step's load transfer.
-            let (bs, bc) = body_angle.sin_cos();
+            let (bs, bc) = (rot.im, rot.re);
             axle_fy[ai] += -bs * f.x + bc * f.y;
             axle_fx[ai] += bc * f.x + bs * f.y;
             wheels[i] = WheelSample {
@@ -280,34 +335,35 @@ impl Simulation {
                 patch: surface.patch,
                 fy_n: fy,
                 fx_n: fx,
-                steer_rad: steer[i],
+                steer_rad: self.steer_rad[i],
             };
-            self.world.bodies[handle].add_force_at_point(f, p, true);
+            bodies[handle].add_force_at_point(f, p, true);
         }
         self.prev_axle_fy_n = axle_fy;
         self.prev_fx_n = axle_fx;
 
-        let lat_accel = self.lateral_acceleration(total_force);
-        let sample = Sample {
+        Ok(kin.map(|kin| Sample {
             t_s: self.t_s,
             kin,
-            lat_accel_mps2: lat_accel,
+            lat_accel_mps2: self.lateral_acceleration(bodies, total_force),
             drive_force_n: drive,
             target_speed_mps: target.0,
             wheels,
-        };
-        self.world.step();
+        }))
+    }
+
+    /// Moves the vehicle's clock on after the world has stepped.
+    fn advance(&mut self) {
         self.step += 1;
         self.t_s = self.step as f64 * self.dt_s;
-        Ok(sample)
     }
 
     /// CG acceleration normal to the CG velocity (m/s², positive left): the
     /// sum of the tyre forces over the mass (the hinge forces of RS cancel).
-    fn lateral_acceleration(&self, total_force: Vector) -> f64 {
+    fn lateral_acceleration(&self, bodies: &RigidBodySet, total_force: Vector) -> f64 {
         let mut momentum = Vector::ZERO;
         for handle in self.body_handles() {
-            let rb = &self.world.bodies[handle];
+            let rb = &bodies[handle];
             momentum += rb.linvel() * rb.mass_properties().local_mprops.mass();
         }
         let v = momentum / self.mass_kg;
@@ -319,43 +375,160 @@ impl Simulation {
         u.x * a.y - u.y * a.x
     }
 
-    fn body_handles(&self) -> Vec<RigidBodyHandle> {
-        if self.bodies.rear == self.bodies.front {
-            vec![self.bodies.rear]
-        } else {
-            vec![self.bodies.rear, self.bodies.front]
-        }
+    fn body_handles(&self) -> impl Iterator<Item = RigidBodyHandle> {
+        let front = (self.bodies.front != self.bodies.rear).then_some(self.bodies.front);
+        std::iter::once(self.bodies.rear).chain(front)
     }
 
-    fn check(&self, kin: &Kinematics) -> Result<(), Diverged> {
+    fn check(&self, p: Vector, rot: Rotation, v: Vector, yaw_radps: f64) -> Result<(), Diverged> {
         let fail = |cause: String| Diverged {
             step: self.step,
             t_s: self.t_s,
             cause,
         };
         let values = [
-            kin.x_m,
-            kin.y_m,
-            kin.theta_rad,
-            kin.v_mps,
-            kin.yaw_rate_radps,
-            kin.gamma_rad,
+            p.x,
+            p.y,
+            rot.re,
+            rot.im,
+            v.x,
+            v.y,
+            yaw_radps,
+            self.gamma_rad,
         ];
         if values.iter().any(|v| !v.is_finite()) {
             return Err(fail("non-finite state".into()));
         }
-        if kin.v_mps > MAX_SPEED_MPS {
+        let speed = v.length();
+        if speed > MAX_SPEED_MPS {
             return Err(fail(format!(
-                "speed {:.1} m/s above the bound of {MAX_SPEED_MPS} m/s",
-                kin.v_mps
+                "speed {speed:.1} m/s above the bound of {MAX_SPEED_MPS} m/s"
             )));
         }
-        if kin.yaw_rate_radps.abs() > MAX_YAW_RATE_RADPS {
+        if yaw_radps.abs() > MAX_YAW_RATE_RADPS {
             return Err(fail(format!(
-                "yaw rate {:.1} rad/s above the bound of {MAX_YAW_RATE_RADPS} rad/s",
-                kin.yaw_rate_radps
+                "yaw rate {yaw_radps:.1} rad/s above the bound of {MAX_YAW_RATE_RADPS} rad/s"
             )));
         }
         Ok(())
+    }
+}
+
+/// One vehicle in its own rapier world.
+pub struct Simulation {
+    world: PhysicsWorld,
+    vehicle: Vehicle,
+}
+
+impl Simulation {
+    /// Builds the world and spawns the vehicle. Inputs are assumed validated.
+    pub fn new(setup: VehicleSetup, settings: StepSettings) -> Self {
+        let mut world = new_world(settings);
+        let vehicle = Vehicle::spawn(setup, &mut world, settings.dt_s);
+        Self { world, vehicle }
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.vehicle.t_s
+    }
+
+    /// The terrain.
+    pub fn terrain(&self) -> &Terrain {
+        &self.vehicle.terrain
+    }
+
+    /// Current sensor readings.
+    pub fn kinematics(&self) -> Kinematics {
+        self.vehicle.kinematics(&self.world.bodies)
+    }
+
+    /// Advances one step; returns the state at the start of the step with the
+    /// forces applied over it.
+    pub fn step(&mut self) -> Result<Sample, Diverged> {
+        self.step_recording(true).map(|s| s.expect("recorded"))
+    }
+
+    /// Advances one step; the sample only if `record` (a reading costs
+    /// more than the step's forces, so traces are sampled).
+    pub fn step_recording(&mut self, record: bool) -> Result<Option<Sample>, Diverged> {
+        let sample = self.vehicle.apply(
+            &mut self.world.bodies,
+            &mut self.world.impulse_joints,
+            record,
+        )?;
+        self.world.step();
+        self.vehicle.advance();
+        Ok(sample)
+    }
+}
+
+/// Many vehicles in one rapier world. They have no colliders, so they never
+/// interact; sharing the world shares rapier's fixed per-step cost (island
+/// and solver set-up), which dominates a one-vehicle step. Each vehicle's
+/// motion is the same as in its own world: rapier solves independent bodies
+/// and joints independently (the batching test checks byte-identical traces).
+pub struct Batch {
+    world: PhysicsWorld,
+    vehicles: Vec<Option<Vehicle>>,
+}
+
+impl Batch {
+    /// An empty world with these step settings.
+    pub fn new(settings: StepSettings) -> Self {
+        Self {
+            world: new_world(settings),
+            vehicles: Vec::new(),
+        }
+    }
+
+    /// Adds a vehicle; returns its slot.
+    pub fn add(&mut self, setup: VehicleSetup) -> usize {
+        let dt = self.world.integration_parameters.dt;
+        self.vehicles
+            .push(Some(Vehicle::spawn(setup, &mut self.world, dt)));
+        self.vehicles.len() - 1
+    }
+
+    /// Removes a vehicle (finished or diverged) and its bodies and joint.
+    pub fn remove(&mut self, slot: usize) {
+        if let Some(v) = self.vehicles.get_mut(slot).and_then(Option::take) {
+            for h in v.body_handles() {
+                self.world.remove_body(h);
+            }
+        }
+    }
+
+    /// Vehicles still in the world.
+    pub fn active(&self) -> usize {
+        self.vehicles.iter().filter(|v| v.is_some()).count()
+    }
+
+    /// Steps every vehicle still in the world once; `None` for removed slots,
+    /// `Some(Ok(None))` for a step that `record(slot)` does not record.
+    /// A vehicle whose guard trips is removed and reports its [`Diverged`].
+    pub fn step(
+        &mut self,
+        record: impl Fn(usize) -> bool,
+    ) -> Vec<Option<Result<Option<Sample>, Diverged>>> {
+        let mut out = Vec::with_capacity(self.vehicles.len());
+        for slot in 0..self.vehicles.len() {
+            let r = self.vehicles[slot].as_mut().map(|v| {
+                v.apply(
+                    &mut self.world.bodies,
+                    &mut self.world.impulse_joints,
+                    record(slot),
+                )
+            });
+            if matches!(r, Some(Err(_))) {
+                self.remove(slot);
+            }
+            out.push(r);
+        }
+        self.world.step();
+        for v in self.vehicles.iter_mut().flatten() {
+            v.advance();
+        }
+        out
     }
 }

@@ -11,8 +11,8 @@ use rayon::prelude::*;
 use super::plan::{Plan, RunSpec};
 use crate::report::run_report::write_run;
 use crate::report::summary::Summary;
-use crate::scenario::parse;
-use crate::simulate::{run_and_analyse, RunFailure};
+use crate::scenario::{parse, Scenario};
+use crate::simulate::{analyse_trace, settings, simulate_batch, RunFailure, Trace};
 
 /// One shard of a sweep: the runs whose index ≡ `index − 1` (mod `count`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -95,40 +95,45 @@ fn csv_line(cells: &[String]) -> Result<String> {
     )?)
 }
 
-/// Executes one run; returns its runs.csv line and its step count.
-fn execute(
-    plan: &Plan,
+/// Most vehicles in one rapier world: past ~32 the per-vehicle cost no
+/// longer falls (RAPIER_NOTES.md: 0.97 µs per car at 8, 0.67 µs at 32).
+pub const MAX_BATCH: usize = 32;
+
+fn blank_row(run: &RunSpec, status: String) -> Result<String> {
+    let mut cells = vec![run.index.to_string()];
+    cells.extend(run.labels.iter().cloned());
+    cells.push(status.replace(['\n', '\r'], " "));
+    cells.extend(std::iter::repeat_n(String::new(), Summary::HEADER.len()));
+    csv_line(&cells)
+}
+
+/// The scenario of a run, or its runs.csv line if it is invalid.
+fn prepare(plan: &Plan, run: &RunSpec) -> Result<Scenario, String> {
+    let text = plan
+        .scenario_text(run)
+        .map_err(|m| format!("invalid: {m}"))?;
+    parse(&text).map_err(|(l, c, m)| format!("invalid: {l}:{c}: {m}"))
+}
+
+/// Analyses a finished run; returns its line, its steps and whether it succeeded.
+fn finish(
     run: &RunSpec,
+    s: &Scenario,
+    trace: Result<Trace, Box<crate::simulate::PartialRun>>,
     opts: &SweepOptions,
     runs_dir: &Path,
 ) -> Result<(String, u64, bool)> {
-    let mut cells = vec![run.index.to_string()];
-    cells.extend(run.labels.iter().cloned());
-    let blank = |status: String, mut cells: Vec<String>| {
-        cells.push(status.replace(['\n', '\r'], " "));
-        cells.extend(std::iter::repeat_n(String::new(), Summary::HEADER.len()));
-        cells
-    };
-    let text = match plan.scenario_text(run) {
-        Ok(t) => t,
-        Err(m) => return Ok((csv_line(&blank(format!("invalid: {m}"), cells))?, 0, false)),
-    };
-    let scenario = match parse(&text) {
-        Ok(s) => s,
-        Err((l, c, m)) => {
-            return Ok((
-                csv_line(&blank(format!("invalid: {l}:{c}: {m}"), cells))?,
-                0,
-                false,
-            ))
-        }
-    };
-    let steps = scenario.steps();
-    match run_and_analyse(&scenario) {
+    let steps = s.steps();
+    let outcome = trace
+        .map_err(RunFailure::Diverged)
+        .and_then(|t| analyse_trace(s, t));
+    match outcome {
         Ok(o) => {
             if opts.traces {
-                write_run(runs_dir, &scenario, &o.trace, &o.analysis, &o.summary)?;
+                write_run(runs_dir, s, &o.trace, &o.analysis, &o.summary)?;
             }
+            let mut cells = vec![run.index.to_string()];
+            cells.extend(run.labels.iter().cloned());
             cells.push("ok".into());
             cells.extend(o.summary.row());
             Ok((csv_line(&cells)?, steps, true))
@@ -138,13 +143,71 @@ fn execute(
                 RunFailure::Diverged(_) => "diverged",
                 RunFailure::Analysis(_) => "analysis failed",
             };
-            Ok((
-                csv_line(&blank(format!("{what}: {e}"), cells))?,
-                steps,
-                false,
-            ))
+            Ok((blank_row(run, format!("{what}: {e}"))?, steps, false))
         }
     }
+}
+
+/// Runs a slice of the sweep: valid runs are grouped into batches of equal
+/// step settings that share a rapier world, the batches run in parallel.
+/// Returns the lines in the order of `runs`.
+fn execute_chunk(
+    plan: &Plan,
+    runs: &[&RunSpec],
+    opts: &SweepOptions,
+    runs_dir: &Path,
+    threads: usize,
+) -> Result<Vec<(String, u64, bool)>> {
+    let prepared: Vec<Result<Scenario, String>> =
+        runs.par_iter().map(|r| prepare(plan, r)).collect();
+    let mut out: Vec<Option<(String, u64, bool)>> = vec![None; runs.len()];
+    let mut groups: Vec<(crate::physics::StepSettings, Vec<usize>)> = Vec::new();
+    for (i, p) in prepared.iter().enumerate() {
+        match p {
+            Err(status) => out[i] = Some((blank_row(runs[i], status.clone())?, 0, false)),
+            Ok(s) => match groups.iter_mut().find(|g| g.0 == settings(s)) {
+                Some(g) => g.1.push(i),
+                None => groups.push((settings(s), vec![i])),
+            },
+        }
+    }
+    // Batches small enough that every thread gets one.
+    let valid: usize = groups.iter().map(|g| g.1.len()).sum();
+    let size = valid.div_ceil(threads.max(1)).clamp(1, MAX_BATCH);
+    let batches: Vec<&[usize]> = groups.iter().flat_map(|g| g.1.chunks(size)).collect();
+    let done: Vec<Vec<(usize, Result<(String, u64, bool)>)>> = batches
+        .par_iter()
+        .map(|members| {
+            let scenarios: Vec<&Scenario> = members
+                .iter()
+                .map(|&i| prepared[i].as_ref().expect("valid"))
+                .collect();
+            let traces = simulate_batch(&scenarios);
+            members
+                .iter()
+                .zip(traces)
+                .map(|(&i, t)| {
+                    (
+                        i,
+                        finish(
+                            runs[i],
+                            prepared[i].as_ref().expect("valid"),
+                            t,
+                            opts,
+                            runs_dir,
+                        ),
+                    )
+                })
+                .collect()
+        })
+        .collect();
+    for (i, r) in done.into_iter().flatten() {
+        out[i] = Some(r?);
+    }
+    Ok(out
+        .into_iter()
+        .map(|o| o.expect("every run has a line"))
+        .collect())
 }
 
 /// File a sweep (or one shard of it) writes its rows to.
@@ -189,7 +252,10 @@ pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStat
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let chunk = (pool.current_num_threads() * 4).max(1);
+    let threads = pool.current_num_threads();
+    // A chunk fills every thread with a full batch; rows are written after
+    // each chunk, so memory holds at most one chunk of traces.
+    let chunk = threads * MAX_BATCH;
     let mut stats = SweepStats {
         runs: 0,
         failed: 0,
@@ -197,13 +263,8 @@ pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStat
         seconds: 0.0,
     };
     for part in mine.chunks(chunk) {
-        let results: Vec<Result<(String, u64, bool)>> = pool.install(|| {
-            part.par_iter()
-                .map(|r| execute(plan, r, opts, &runs_dir))
-                .collect()
-        });
-        for r in results {
-            let (line, steps, ok) = r?;
+        let results = pool.install(|| execute_chunk(plan, part, opts, &runs_dir, threads))?;
+        for (line, steps, ok) in results {
             out.write_all(line.as_bytes())?;
             stats.runs += 1;
             stats.failed += usize::from(!ok);
