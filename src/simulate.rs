@@ -100,7 +100,7 @@ pub fn simulate_batch(scenarios: &[&Scenario]) -> Vec<Result<Trace, Box<PartialR
     let plan: Vec<(u64, u64)> = runs.iter().map(|r| (r.0, r.1)).collect();
     let mut i = 0u64;
     while batch.active() > 0 {
-        let record = |slot: usize| i % plan[slot].1 == 0 || i == plan[slot].0;
+        let record = |slot: usize| i.is_multiple_of(plan[slot].1) || i == plan[slot].0;
         for (slot, r) in batch.step(record).into_iter().enumerate() {
             let (steps, _, samples, error) = &mut runs[slot];
             match r {

@@ -95,6 +95,9 @@ fn csv_line(cells: &[String]) -> Result<String> {
     )?)
 }
 
+/// One runs.csv line with the run's step count and whether it succeeded.
+type Row = (String, u64, bool);
+
 /// Most vehicles in one rapier world: past ~32 the per-vehicle cost no
 /// longer falls (RAPIER_NOTES.md: 0.97 µs per car at 8, 0.67 µs at 32).
 pub const MAX_BATCH: usize = 32;
@@ -122,7 +125,7 @@ fn finish(
     trace: Result<Trace, Box<crate::simulate::PartialRun>>,
     opts: &SweepOptions,
     runs_dir: &Path,
-) -> Result<(String, u64, bool)> {
+) -> Result<Row> {
     let steps = s.steps();
     let outcome = trace
         .map_err(RunFailure::Diverged)
@@ -157,10 +160,10 @@ fn execute_chunk(
     opts: &SweepOptions,
     runs_dir: &Path,
     threads: usize,
-) -> Result<Vec<(String, u64, bool)>> {
+) -> Result<Vec<Row>> {
     let prepared: Vec<Result<Scenario, String>> =
         runs.par_iter().map(|r| prepare(plan, r)).collect();
-    let mut out: Vec<Option<(String, u64, bool)>> = vec![None; runs.len()];
+    let mut out: Vec<Option<Row>> = vec![None; runs.len()];
     let mut groups: Vec<(crate::physics::StepSettings, Vec<usize>)> = Vec::new();
     for (i, p) in prepared.iter().enumerate() {
         match p {
@@ -175,7 +178,7 @@ fn execute_chunk(
     let valid: usize = groups.iter().map(|g| g.1.len()).sum();
     let size = valid.div_ceil(threads.max(1)).clamp(1, MAX_BATCH);
     let batches: Vec<&[usize]> = groups.iter().flat_map(|g| g.1.chunks(size)).collect();
-    let done: Vec<Vec<(usize, Result<(String, u64, bool)>)>> = batches
+    let done: Vec<Vec<(usize, Result<Row>)>> = batches
         .par_iter()
         .map(|members| {
             let scenarios: Vec<&Scenario> = members
