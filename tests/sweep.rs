@@ -157,3 +157,33 @@ fn batched_runs_equal_unbatched_runs() {
         }
     }
 }
+
+/// The same sweep as a Slurm job array on a one-node cluster started on
+/// localhost by tests/slurm/job_array.sh: the merged shards equal the local
+/// run byte for byte. Where Slurm cannot be started the test says so on
+/// stderr ("SKIPPED: …") and does not claim the comparison.
+#[test]
+fn slurm_job_array_equals_the_local_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path());
+    cosim().arg("sweep").arg(&sweep).arg("-o").arg(dir.path().join("local")).assert().success();
+    let local = std::fs::read(dir.path().join("local/small/runs.csv")).unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/slurm/job_array.sh");
+    let work = dir.path().join("slurm");
+    let out = std::process::Command::new("bash")
+        .arg(&script)
+        .arg(assert_cmd::cargo::cargo_bin("cosim"))
+        .arg(&sweep)
+        .arg(&work)
+        .arg("4")
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    if out.status.code() == Some(77) {
+        eprintln!("SKIPPED slurm_job_array_equals_the_local_run: {}", stdout.trim());
+        return;
+    }
+    assert!(out.status.success(), "job array failed: {stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let merged = std::fs::read(work.join("merged.csv")).unwrap();
+    assert!(merged == local, "the Slurm job array's merged runs.csv differs from the local run");
+}
