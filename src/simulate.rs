@@ -131,37 +131,39 @@ pub fn simulate_batch(scenarios: &[&Scenario]) -> Vec<Result<Trace, Box<PartialR
         .collect()
 }
 
-/// Runs `s` to its end. On divergence returns the samples so far.
-pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
+/// Runs `s` to its end, handing each output sample to `each` as it is
+/// made, so that a run of any length needs constant memory.
+pub fn simulate_each(s: &Scenario, mut each: impl FnMut(Sample)) -> Result<(), Diverged> {
     let mut sim = build(s);
     let stride = s.output_stride() as u64;
     let steps = s.steps();
-    let mut samples = Vec::with_capacity((steps / stride + 2) as usize);
-    let patch_names = s
-        .terrain
-        .patches
-        .iter()
-        .map(|p| p.name.clone())
-        .collect::<Vec<_>>();
     for i in 0..=steps {
         // The step at i = steps is taken only to read the final state.
-        match sim.step_recording(i % stride == 0 || i == steps) {
-            Ok(sample) => samples.extend(sample),
-            Err(error) => {
-                return Err(Box::new(PartialRun {
-                    error,
-                    trace: Trace {
-                        samples,
-                        patch_names,
-                    },
-                }))
-            }
+        if let Some(sample) = sim.step_recording(i.is_multiple_of(stride) || i == steps)? {
+            each(sample);
         }
     }
-    Ok(Trace {
+    Ok(())
+}
+
+/// Names of a scenario's patches, for the `patch` index of a wheel sample.
+pub fn patch_names(s: &Scenario) -> Vec<String> {
+    s.terrain.patches.iter().map(|p| p.name.clone()).collect()
+}
+
+/// Runs `s` to its end and keeps its trace. On divergence returns the
+/// samples so far.
+pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
+    let mut samples = Vec::with_capacity((s.steps() / s.output_stride() as u64 + 2) as usize);
+    let result = simulate_each(s, |x| samples.push(x));
+    let trace = Trace {
         samples,
-        patch_names,
-    })
+        patch_names: patch_names(s),
+    };
+    match result {
+        Ok(()) => Ok(trace),
+        Err(error) => Err(Box::new(PartialRun { error, trace })),
+    }
 }
 
 /// A run that could not be completed.

@@ -275,3 +275,29 @@ fn paper_command_writes_every_figure() {
     let md = std::fs::read_to_string(dir.path().join("paper.md")).unwrap();
     assert!(md.contains("33.69"));
 }
+
+/// `cosim run` streams its trace in two passes; its trace.csv and
+/// summary.csv equal those written from an in-memory trace and analysis.
+#[test]
+fn streamed_run_equals_in_memory_run() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/mine_turn.ron");
+    let s = cosim::scenario::load(&path).unwrap();
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    cosim()
+        .arg("run")
+        .arg(&path)
+        .arg("-o")
+        .arg(a.path())
+        .assert()
+        .success();
+    let o = cosim::simulate::run_and_analyse(&s).unwrap();
+    cosim::report::run_report::write_run(b.path(), &s, &o.trace, &o.analysis, &o.summary).unwrap();
+    for f in ["trace.csv", "summary.csv"] {
+        let x = std::fs::read(a.path().join("mine_turn").join(f)).unwrap();
+        let y = std::fs::read(b.path().join("mine_turn").join(f)).unwrap();
+        assert!(
+            x == y,
+            "{f} differs between the streamed and the in-memory run"
+        );
+    }
+}

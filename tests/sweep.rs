@@ -166,7 +166,13 @@ fn batched_runs_equal_unbatched_runs() {
 fn slurm_job_array_equals_the_local_run() {
     let dir = tempfile::tempdir().unwrap();
     let sweep = small_sweep(dir.path());
-    cosim().arg("sweep").arg(&sweep).arg("-o").arg(dir.path().join("local")).assert().success();
+    cosim()
+        .arg("sweep")
+        .arg(&sweep)
+        .arg("-o")
+        .arg(dir.path().join("local"))
+        .assert()
+        .success();
     let local = std::fs::read(dir.path().join("local/small/runs.csv")).unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/slurm/job_array.sh");
     let work = dir.path().join("slurm");
@@ -180,10 +186,20 @@ fn slurm_job_array_equals_the_local_run() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     if out.status.code() == Some(77) {
-        eprintln!("SKIPPED slurm_job_array_equals_the_local_run: {}", stdout.trim());
+        eprintln!(
+            "SKIPPED slurm_job_array_equals_the_local_run: {}",
+            stdout.trim()
+        );
         return;
     }
-    assert!(out.status.success(), "job array failed: {stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "job array failed: {stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let merged = std::fs::read(work.join("merged.csv")).unwrap();
-    assert!(merged == local, "the Slurm job array's merged runs.csv differs from the local run");
+    assert!(
+        merged == local,
+        "the Slurm job array's merged runs.csv differs from the local run"
+    );
 }

@@ -9,7 +9,7 @@
 //!   measured mean slip (general form) and from the percentages (eq. 7–9).
 
 use crate::kinematics::{
-    dead_reckon, ideal_radius, per_general, per_k, Geometry, InputSample, KinematicsError, Pose,
+    ideal_radius, per_general, per_k, DeadReckoner, Geometry, InputSample, KinematicsError, Pose,
     SlipInputs, SlipMode,
 };
 use crate::physics::sensors::wrap_angle;
@@ -18,10 +18,12 @@ use crate::physics::Sample;
 /// One model's path and its distance from the physics path.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelPath {
-    /// Poses, one per trace sample.
+    /// Poses, one per kept sample (every sample, or a thinned set for plots).
     pub poses: Vec<Pose>,
-    /// Distance from the physics rear-axle midpoint at each sample (m).
+    /// Distance from the physics rear-axle midpoint at each kept sample (m).
     pub error_m: Vec<f64>,
+    /// Largest error over every sample (m).
+    pub max_m: f64,
 }
 
 impl ModelPath {
@@ -32,7 +34,7 @@ impl ModelPath {
 
     /// Largest error (m).
     pub fn max_error_m(&self) -> f64 {
-        self.error_m.iter().copied().fold(0.0, f64::max)
+        self.max_m
     }
 }
 
@@ -91,60 +93,273 @@ pub struct SteadyState {
     pub per_percentage: Option<f64>,
 }
 
-/// The measured inputs of the paper's models at each sample.
+/// Reads the paper's model inputs from samples one at a time.
 ///
 /// The sensors wrap α and β to (−π, π]; a vehicle that spins passes ±π, and
 /// interpolating across that jump would turn the velocity the wrong way
 /// round. The slip angles are therefore unwrapped along the trace (each step
 /// taken as the shortest turn), which leaves the models' sines and cosines
 /// unchanged at the samples.
+#[derive(Debug, Clone, Default)]
+pub struct InputReader {
+    prev: Option<(f64, f64)>,
+}
+
+impl InputReader {
+    /// The measured V, γ, γ̇, α, β of `s`.
+    pub fn read(&mut self, s: &Sample) -> InputSample {
+        let (a, b) = match self.prev {
+            None => (s.kin.alpha_rad, s.kin.beta_rad),
+            Some((pa, pb)) => (
+                pa + wrap_angle(s.kin.alpha_rad - pa),
+                pb + wrap_angle(s.kin.beta_rad - pb),
+            ),
+        };
+        self.prev = Some((a, b));
+        InputSample {
+            t_s: s.t_s,
+            inputs: SlipInputs {
+                v_mps: s.kin.v_mps,
+                gamma_rad: s.kin.gamma_rad,
+                gamma_rate_radps: s.kin.gamma_rate_radps,
+                alpha_rad: a,
+                beta_rad: b,
+            },
+        }
+    }
+}
+
+/// The measured inputs of the paper's models at each sample.
 pub fn measured_inputs(samples: &[Sample]) -> Vec<InputSample> {
-    let mut prev: Option<(f64, f64)> = None;
-    samples
-        .iter()
-        .map(|s| {
-            let (a, b) = match prev {
-                None => (s.kin.alpha_rad, s.kin.beta_rad),
-                Some((pa, pb)) => (
-                    pa + wrap_angle(s.kin.alpha_rad - pa),
-                    pb + wrap_angle(s.kin.beta_rad - pb),
-                ),
-            };
-            prev = Some((a, b));
-            InputSample {
-                t_s: s.t_s,
-                inputs: SlipInputs {
-                    v_mps: s.kin.v_mps,
-                    gamma_rad: s.kin.gamma_rad,
-                    gamma_rate_radps: s.kin.gamma_rate_radps,
-                    alpha_rad: a,
-                    beta_rad: b,
-                },
+    let mut reader = InputReader::default();
+    samples.iter().map(|s| reader.read(s)).collect()
+}
+
+/// Running sums over the steady part (t ≥ `steady_after_s`): the means, the
+/// least-squares percentages k = Σ slip·γ / Σ γ², and the PERs.
+#[derive(Debug, Clone, Default)]
+pub struct SteadyAccumulator {
+    steady_after_s: f64,
+    n: usize,
+    sum: [f64; 6],
+    fit: [f64; 3],
+}
+
+impl SteadyAccumulator {
+    /// Sums over samples from `steady_after_s` (s) on.
+    pub fn new(steady_after_s: f64) -> Self {
+        Self {
+            steady_after_s,
+            ..Default::default()
+        }
+    }
+
+    /// Adds a sample (ignored before the steady part).
+    pub fn push(&mut self, s: &Sample) {
+        if s.t_s < self.steady_after_s {
+            return;
+        }
+        let k = &s.kin;
+        self.n += 1;
+        for (acc, x) in self.sum.iter_mut().zip([
+            k.gamma_rad,
+            k.alpha_rad,
+            k.beta_rad,
+            k.v_mps,
+            k.yaw_rate_radps,
+            s.lat_accel_mps2,
+        ]) {
+            *acc += x;
+        }
+        let g = k.gamma_rad;
+        self.fit[0] += k.alpha_rad * g;
+        self.fit[1] += k.beta_rad * g;
+        self.fit[2] += g * g;
+    }
+
+    /// The percentages: given ones where the scenario gives them, else the
+    /// least-squares fit through the origin; `None` if Σ γ² vanishes (no steering).
+    pub fn percentages(
+        &self,
+        given_k_alpha: Option<f64>,
+        given_k_beta: Option<f64>,
+    ) -> Option<Percentages> {
+        let den = self.fit[2];
+        let fitted = |num: f64| (den > 1e-12 * self.n as f64).then(|| num / den);
+        match (
+            given_k_alpha.or(fitted(self.fit[0])),
+            given_k_beta.or(fitted(self.fit[1])),
+        ) {
+            (Some(k_alpha), Some(k_beta)) => Some(Percentages {
+                k_alpha,
+                k_beta,
+                fitted: given_k_alpha.is_none() || given_k_beta.is_none(),
+            }),
+            _ => None,
+        }
+    }
+
+    /// Means and PERs.
+    pub fn finish(&self, geometry: &Geometry, k: Option<Percentages>) -> SteadyState {
+        let mean = |i: usize| {
+            if self.n == 0 {
+                0.0
+            } else {
+                self.sum[i] / self.n as f64
             }
-        })
-        .collect()
+        };
+        let (g, a, b, v, yaw) = (mean(0), mean(1), mean(2), mean(3), mean(4));
+        let radius_ideal_m = ideal_radius(geometry, g).ok().filter(|r| r.is_finite());
+        let radius_measured_m = (yaw.abs() > 1e-9).then(|| v / yaw);
+        let per_measured = match (radius_ideal_m, radius_measured_m) {
+            (Some(ri), Some(rm)) => Some(1.0 - rm / ri),
+            _ => None,
+        };
+        let ratio = match *geometry {
+            Geometry::Articulated { l1_m, l2_m } => l1_m / l2_m,
+            _ => 1.0,
+        };
+        SteadyState {
+            samples: self.n,
+            v_mean_mps: v,
+            gamma_mean_rad: g,
+            alpha_mean_rad: a,
+            beta_mean_rad: b,
+            lat_accel_mean_mps2: mean(5),
+            radius_ideal_m,
+            radius_measured_m,
+            per_measured,
+            per_predicted: per_general(geometry, g, a, b)
+                .ok()
+                .filter(|_| radius_ideal_m.is_some()),
+            per_percentage: k
+                .and_then(|k| per_k(geometry.kind(), g, k.k_alpha, k.k_beta, ratio).ok()),
+        }
+    }
 }
 
-fn start_pose(samples: &[Sample]) -> Pose {
-    samples
-        .first()
-        .map(|s| Pose::new(s.kin.x_m, s.kin.y_m, s.kin.theta_rad))
-        .unwrap_or_default()
+/// The three models followed along a trace one sample at a time, with their
+/// errors against the physics path and the distance travelled.
+#[derive(Debug, Clone)]
+pub struct ModelTracker {
+    reader: InputReader,
+    replay: DeadReckoner,
+    ideal: DeadReckoner,
+    percentage: Option<(DeadReckoner, Percentages)>,
+    max_m: [f64; 3],
+    last_xy: Option<(f64, f64)>,
+    /// Distance travelled so far (m).
+    pub distance_m: f64,
+    index: usize,
 }
 
-fn model_path(
-    geometry: &Geometry,
-    mode: SlipMode,
-    samples: &[Sample],
-    inputs: &[InputSample],
-) -> Result<ModelPath, (usize, KinematicsError)> {
-    let poses = dead_reckon(geometry, mode, start_pose(samples), inputs)?;
-    let error_m = poses
-        .iter()
-        .zip(samples)
-        .map(|(p, s)| (p.x_m - s.kin.x_m).hypot(p.y_m - s.kin.y_m))
-        .collect();
-    Ok(ModelPath { poses, error_m })
+/// The models' poses and errors at one sample: replay, ideal, percentage.
+pub type ModelPoints = [Option<(Pose, f64)>; 3];
+
+impl ModelTracker {
+    /// Starts all three models at the pose of `first` (the trace's first sample).
+    pub fn new(geometry: Geometry, first: &Sample, k: Option<Percentages>) -> Self {
+        let start = Pose::new(first.kin.x_m, first.kin.y_m, first.kin.theta_rad);
+        Self {
+            reader: InputReader::default(),
+            replay: DeadReckoner::new(geometry, SlipMode::WithSlip, start),
+            ideal: DeadReckoner::new(geometry, SlipMode::Ideal, start),
+            percentage: k.map(|k| (DeadReckoner::new(geometry, SlipMode::WithSlip, start), k)),
+            max_m: [0.0; 3],
+            last_xy: None,
+            distance_m: 0.0,
+            index: 0,
+        }
+    }
+
+    /// Advances the models to sample `s`; returns their poses and errors.
+    /// Errors with the sample index where a model is singular.
+    pub fn push(&mut self, s: &Sample) -> Result<ModelPoints, (usize, KinematicsError)> {
+        let at = self.index.saturating_sub(1);
+        self.index += 1;
+        let u = self.reader.read(s);
+        let err = |p: &Pose| (p.x_m - s.kin.x_m).hypot(p.y_m - s.kin.y_m);
+        let replay = self.replay.push(u).map_err(|e| (at, e))?;
+        let ideal = self.ideal.push(u).map_err(|e| (at, e))?;
+        let pct = match &mut self.percentage {
+            Some((r, k)) => {
+                let mut v = u;
+                v.inputs.alpha_rad = k.k_alpha * v.inputs.gamma_rad;
+                v.inputs.beta_rad = k.k_beta * v.inputs.gamma_rad;
+                Some(r.push(v).map_err(|e| (at, e))?)
+            }
+            None => None,
+        };
+        if let Some((x, y)) = self.last_xy {
+            self.distance_m += (s.kin.x_m - x).hypot(s.kin.y_m - y);
+        }
+        self.last_xy = Some((s.kin.x_m, s.kin.y_m));
+        let out = [
+            Some((replay, err(&replay))),
+            Some((ideal, err(&ideal))),
+            pct.map(|p| (p, err(&p))),
+        ];
+        for (m, o) in self.max_m.iter_mut().zip(&out) {
+            if let Some((_, e)) = o {
+                *m = m.max(*e);
+            }
+        }
+        Ok(out)
+    }
+
+    /// Largest error so far of each model (m).
+    pub fn max_m(&self) -> [f64; 3] {
+        self.max_m
+    }
+}
+
+/// Collects the models' paths at kept samples into [`ModelPath`]s.
+#[derive(Debug, Clone, Default)]
+pub struct PathCollector {
+    paths: [(Vec<Pose>, Vec<f64>); 3],
+}
+
+impl PathCollector {
+    /// Keeps the models' points of one sample.
+    pub fn keep(&mut self, points: &ModelPoints) {
+        for (path, p) in self.paths.iter_mut().zip(points) {
+            if let Some((pose, e)) = p {
+                path.0.push(*pose);
+                path.1.push(*e);
+            }
+        }
+    }
+
+    /// The analysis, from the kept points and the tracker's totals.
+    pub fn finish(
+        self,
+        tracker: &ModelTracker,
+        k: Option<Percentages>,
+        steady: SteadyState,
+    ) -> Analysis {
+        let max = tracker.max_m();
+        let [(rp, re), (ip, ie), (pp, pe)] = self.paths;
+        Analysis {
+            replay: ModelPath {
+                poses: rp,
+                error_m: re,
+                max_m: max[0],
+            },
+            ideal: ModelPath {
+                poses: ip,
+                error_m: ie,
+                max_m: max[1],
+            },
+            percentage: k.map(|_| ModelPath {
+                poses: pp,
+                error_m: pe,
+                max_m: max[2],
+            }),
+            k,
+            steady,
+            distance_m: tracker.distance_m,
+        }
+    }
 }
 
 /// Least-squares k through the origin, k = Σ x γ / Σ γ², over `samples`;
@@ -163,14 +378,6 @@ pub fn steady_part(samples: &[Sample], steady_after_s: f64) -> &[Sample] {
     &samples[i.min(samples.len())..]
 }
 
-fn mean(samples: &[Sample], f: impl Fn(&Sample) -> f64) -> f64 {
-    if samples.is_empty() {
-        0.0
-    } else {
-        samples.iter().map(f).sum::<f64>() / samples.len() as f64
-    }
-}
-
 /// Analyses a trace. `given` are the scenario's percentages (either may be
 /// absent and is then fitted).
 pub fn analyse(
@@ -180,81 +387,23 @@ pub fn analyse(
     given_k_alpha: Option<f64>,
     given_k_beta: Option<f64>,
 ) -> Result<Analysis, (usize, KinematicsError)> {
-    let inputs = measured_inputs(samples);
-    let replay = model_path(geometry, SlipMode::WithSlip, samples, &inputs)?;
-    let ideal = model_path(geometry, SlipMode::Ideal, samples, &inputs)?;
-    let steady = steady_part(samples, steady_after_s);
-
-    let fitted_a = fit_percentage(steady, |s| s.kin.alpha_rad);
-    let fitted_b = fit_percentage(steady, |s| s.kin.beta_rad);
-    let k = match (given_k_alpha.or(fitted_a), given_k_beta.or(fitted_b)) {
-        (Some(k_alpha), Some(k_beta)) => Some(Percentages {
-            k_alpha,
-            k_beta,
-            fitted: given_k_alpha.is_none() || given_k_beta.is_none(),
-        }),
-        _ => None,
+    let mut acc = SteadyAccumulator::new(steady_after_s);
+    for s in samples {
+        acc.push(s);
+    }
+    let k = acc.percentages(given_k_alpha, given_k_beta);
+    let steady = acc.finish(geometry, k);
+    let Some(first) = samples.first() else {
+        return Ok(PathCollector::default().finish(
+            &ModelTracker::new(*geometry, &Sample::default(), k),
+            k,
+            steady,
+        ));
     };
-    let percentage = match k {
-        Some(k) => {
-            let pct: Vec<InputSample> = inputs
-                .iter()
-                .map(|s| {
-                    let mut u = s.inputs;
-                    u.alpha_rad = k.k_alpha * u.gamma_rad;
-                    u.beta_rad = k.k_beta * u.gamma_rad;
-                    InputSample {
-                        t_s: s.t_s,
-                        inputs: u,
-                    }
-                })
-                .collect();
-            Some(model_path(geometry, SlipMode::WithSlip, samples, &pct)?)
-        }
-        None => None,
-    };
-
-    let distance_m = samples
-        .windows(2)
-        .map(|w| (w[1].kin.x_m - w[0].kin.x_m).hypot(w[1].kin.y_m - w[0].kin.y_m))
-        .sum();
-
-    let g = mean(steady, |s| s.kin.gamma_rad);
-    let a = mean(steady, |s| s.kin.alpha_rad);
-    let b = mean(steady, |s| s.kin.beta_rad);
-    let v = mean(steady, |s| s.kin.v_mps);
-    let yaw = mean(steady, |s| s.kin.yaw_rate_radps);
-    let radius_ideal_m = ideal_radius(geometry, g).ok().filter(|r| r.is_finite());
-    let radius_measured_m = (yaw.abs() > 1e-9).then(|| v / yaw);
-    let per_measured = match (radius_ideal_m, radius_measured_m) {
-        (Some(ri), Some(rm)) => Some(1.0 - rm / ri),
-        _ => None,
-    };
-    let ratio = match *geometry {
-        Geometry::Articulated { l1_m, l2_m } => l1_m / l2_m,
-        _ => 1.0,
-    };
-    let steady = SteadyState {
-        samples: steady.len(),
-        v_mean_mps: v,
-        gamma_mean_rad: g,
-        alpha_mean_rad: a,
-        beta_mean_rad: b,
-        lat_accel_mean_mps2: mean(steady, |s| s.lat_accel_mps2),
-        radius_ideal_m,
-        radius_measured_m,
-        per_measured,
-        per_predicted: per_general(geometry, g, a, b)
-            .ok()
-            .filter(|_| radius_ideal_m.is_some()),
-        per_percentage: k.and_then(|k| per_k(geometry.kind(), g, k.k_alpha, k.k_beta, ratio).ok()),
-    };
-    Ok(Analysis {
-        replay,
-        ideal,
-        percentage,
-        k,
-        steady,
-        distance_m,
-    })
+    let mut tracker = ModelTracker::new(*geometry, first, k);
+    let mut paths = PathCollector::default();
+    for s in samples {
+        paths.keep(&tracker.push(s)?);
+    }
+    Ok(paths.finish(&tracker, k, steady))
 }

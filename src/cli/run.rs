@@ -4,9 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::report::run_report::{key_figures, write_run};
+use crate::report::run_report::{key_figures, run_streamed};
 use crate::scenario;
-use crate::simulate::{run_and_analyse, RunFailure};
 
 /// Arguments of `cosim run`.
 #[derive(Debug, clap::Args)]
@@ -22,39 +21,11 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
     let s = scenario::load(&args.file)?;
-    let outcome = match run_and_analyse(&s) {
-        Ok(o) => o,
-        Err(RunFailure::Diverged(partial)) => {
-            std::fs::create_dir_all(&args.out)
-                .with_context(|| format!("creating {}", args.out.display()))?;
-            let path = args.out.join(format!("{}.partial-trace.csv", s.name));
-            let file = std::fs::File::create(&path)
-                .with_context(|| format!("writing {}", path.display()))?;
-            crate::report::csvout::write_trace(
-                std::io::BufWriter::new(file),
-                &partial.trace,
-                None,
-            )?;
-            return Err(anyhow::Error::new(partial.error)).with_context(|| {
-                format!(
-                    "{}: samples up to the fault are in {}",
-                    args.file.display(),
-                    path.display()
-                )
-            });
-        }
-        Err(e) => anyhow::bail!("{}: {e}", args.file.display()),
-    };
-    let sim_s = t0.elapsed().as_secs_f64();
-    let dir = write_run(
-        &args.out,
-        &s,
-        &outcome.trace,
-        &outcome.analysis,
-        &outcome.summary,
-    )?;
+    let (dir, summary) =
+        run_streamed(&args.out, &s).with_context(|| args.file.display().to_string())?;
+    let seconds = t0.elapsed().as_secs_f64();
     println!("{} → {}", s.name, dir.display());
-    let figures = key_figures(&outcome.summary);
+    let figures = key_figures(&summary);
     let width = figures
         .iter()
         .map(|(k, _)| k.chars().count())
@@ -63,12 +34,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for (k, v) in figures {
         println!("  {k:<width$}  {v}");
     }
+    // Two passes over the physics: statistics, then the trace with the models.
     println!(
-        "  {:<width$}  {:.2} s (simulation and analysis {:.2} s, {:.0} steps/s)",
+        "  {:<width$}  {seconds:.2} s ({:.0} physics steps/s over both passes)",
         "wall clock",
-        t0.elapsed().as_secs_f64(),
-        sim_s,
-        s.steps() as f64 / sim_s
+        2.0 * s.steps() as f64 / seconds
     );
     Ok(())
 }

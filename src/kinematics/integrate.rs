@@ -75,6 +75,45 @@ pub fn rk4_step(
     ))
 }
 
+/// Dead reckoning one sample at a time: the state is the pose and the last
+/// input sample, so a run of any length integrates in constant memory.
+#[derive(Debug, Clone)]
+pub struct DeadReckoner {
+    geometry: Geometry,
+    mode: SlipMode,
+    pose: Pose,
+    last: Option<InputSample>,
+}
+
+impl DeadReckoner {
+    /// Starts at `start`; the first sample pushed is taken at that pose.
+    pub fn new(geometry: Geometry, mode: SlipMode, start: Pose) -> Self {
+        Self {
+            geometry,
+            mode,
+            pose: start,
+            last: None,
+        }
+    }
+
+    /// The pose at `sample`'s time, integrated from the previous sample.
+    pub fn push(&mut self, sample: InputSample) -> Result<Pose> {
+        if let Some(prev) = self.last {
+            let h = sample.t_s - prev.t_s;
+            self.pose = rk4_step(
+                &self.geometry,
+                self.mode,
+                &self.pose,
+                &prev.inputs,
+                &sample.inputs,
+                h,
+            )?;
+        }
+        self.last = Some(sample);
+        Ok(self.pose)
+    }
+}
+
 /// Integrates `samples` from `start`; returns one pose per sample, the first
 /// being `start`. Errors with the failing sample's index where the model is
 /// singular.
@@ -84,19 +123,12 @@ pub fn dead_reckon(
     start: Pose,
     samples: &[InputSample],
 ) -> std::result::Result<Vec<Pose>, (usize, super::KinematicsError)> {
-    let mut out = Vec::with_capacity(samples.len());
-    let mut pose = start;
-    out.push(pose);
-    for (i, w) in samples.windows(2).enumerate() {
-        let h = w[1].t_s - w[0].t_s;
-        pose =
-            rk4_step(geometry, mode, &pose, &w[0].inputs, &w[1].inputs, h).map_err(|e| (i, e))?;
-        out.push(pose);
-    }
-    if samples.is_empty() {
-        out.clear();
-    }
-    Ok(out)
+    let mut reckoner = DeadReckoner::new(*geometry, mode, start);
+    samples
+        .iter()
+        .enumerate()
+        .map(|(i, s)| reckoner.push(*s).map_err(|e| (i.saturating_sub(1), e)))
+        .collect()
 }
 
 #[cfg(test)]

@@ -19,7 +19,7 @@ pub mod per;
 pub mod slip_process;
 
 pub use geometry::Geometry;
-pub use integrate::{dead_reckon, InputSample, SlipMode};
+pub use integrate::{dead_reckon, DeadReckoner, InputSample, SlipMode};
 pub use model::{ideal_rates, slip_rates, Pose, Rates, SlipInputs};
 pub use per::{
     ideal_radius, per_general, per_k, slip_radius, small_angle_limit, steering_for_radius,

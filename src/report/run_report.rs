@@ -3,16 +3,17 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 
-use super::csvout::write_trace;
+use super::csvout::{trace_header, trace_row, write_trace};
 use super::output::StagedDir;
 use super::plot::{Area, Chart, Series};
 use super::summary::Summary;
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, ModelPoints, ModelTracker, PathCollector, SteadyAccumulator};
 use crate::physics::terrain::{PatchShape, PatchSpec};
+use crate::physics::Sample;
 use crate::scenario::Scenario;
-use crate::simulate::Trace;
+use crate::simulate::{patch_names, simulate_each, Trace};
 
 /// World outline of a patch (m), circles as 72-gons.
 pub fn patch_outline(p: &PatchSpec) -> Vec<(f64, f64)> {
@@ -67,6 +68,112 @@ pub fn write_run(
         trace,
         Some(a),
     )?;
+    write_summary_and_report(&stage, s, trace, a, summary)?;
+    stage.commit()
+}
+
+/// Samples kept for the plots of a streamed run: at most this many.
+pub const PLOT_SAMPLES: usize = 5000;
+
+/// A streamed run of `s`: two deterministic passes over the physics, the
+/// first for the steady-part statistics and the fitted percentages, the
+/// second writing trace.csv row by row with all three models, so that the
+/// memory does not grow with the run's length. The plots use at most
+/// [`PLOT_SAMPLES`] samples. On divergence the samples up to the fault are
+/// written to `out_dir/<name>.partial-trace.csv`.
+pub fn run_streamed(out_dir: &Path, s: &Scenario) -> Result<(PathBuf, Summary)> {
+    let geometry = s.vehicle.geometry;
+    let mut acc = SteadyAccumulator::new(s.steady_after_s());
+    if let Err(diverged) = simulate_each(s, |x| acc.push(&x)) {
+        std::fs::create_dir_all(out_dir)
+            .with_context(|| format!("creating {}", out_dir.display()))?;
+        let path = out_dir.join(format!("{}.partial-trace.csv", s.name));
+        let mut w = csv::Writer::from_writer(std::io::BufWriter::new(
+            std::fs::File::create(&path).with_context(|| format!("writing {}", path.display()))?,
+        ));
+        w.write_record(trace_header(false))?;
+        let names = patch_names(s);
+        let mut io = Ok(());
+        let _ = simulate_each(s, |x| {
+            if io.is_ok() {
+                io = w.write_record(trace_row(&x, &names, None));
+            }
+        });
+        io?;
+        w.flush()?;
+        return Err(anyhow::Error::new(diverged)
+            .context(format!("samples up to the fault are in {}", path.display())));
+    }
+    let k = acc.percentages(s.analysis.k_alpha, s.analysis.k_beta);
+    let steady = acc.finish(&geometry, k);
+
+    let stage = StagedDir::new(out_dir, &s.name)?;
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(std::fs::File::create(
+        stage.path("trace.csv"),
+    )?));
+    w.write_record(trace_header(true))?;
+    let names = patch_names(s);
+    let total = (s.steps() / s.output_stride() as u64 + 2) as usize;
+    let thin = total.div_ceil(PLOT_SAMPLES).max(1);
+    let mut tracker: Option<ModelTracker> = None;
+    let mut kept = Vec::new();
+    let mut paths = PathCollector::default();
+    let mut last: Option<(Sample, ModelPoints)> = None;
+    let mut failure: Option<anyhow::Error> = None;
+    let mut index = 0usize;
+    simulate_each(s, |x| {
+        if failure.is_some() {
+            return;
+        }
+        let t = tracker.get_or_insert_with(|| ModelTracker::new(geometry, &x, k));
+        match t.push(&x) {
+            Ok(points) => {
+                if let Err(e) = w.write_record(trace_row(&x, &names, Some(&points))) {
+                    failure = Some(e.into());
+                }
+                if index.is_multiple_of(thin) {
+                    kept.push(x);
+                    paths.keep(&points);
+                    last = None;
+                } else {
+                    last = Some((x, points));
+                }
+            }
+            Err((i, e)) => failure = Some(anyhow::anyhow!("analysis failed at sample {i}: {e}")),
+        }
+        index += 1;
+    })
+    .map_err(|e| anyhow::anyhow!("the second pass diverged where the first did not: {e}"))?;
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    // The last sample is always kept: the final errors are read from it.
+    if let Some((x, points)) = last {
+        kept.push(x);
+        paths.keep(&points);
+    }
+    w.flush()?;
+    drop(w);
+    let tracker = tracker.ok_or_else(|| anyhow::anyhow!("the run produced no samples"))?;
+    let analysis = paths.finish(&tracker, k, steady);
+    let duration = kept.last().map_or(0.0, |x| x.t_s);
+    let summary = Summary::new(s, &analysis, duration);
+    let trace = Trace {
+        samples: kept,
+        patch_names: names,
+    };
+    write_summary_and_report(&stage, s, &trace, &analysis, &summary)?;
+    Ok((stage.commit()?, summary))
+}
+
+/// summary.csv, the plots and report.md of a run into `stage`.
+fn write_summary_and_report(
+    stage: &StagedDir,
+    s: &Scenario,
+    trace: &Trace,
+    a: &Analysis,
+    summary: &Summary,
+) -> Result<()> {
     let mut w = csv::Writer::from_path(stage.path("summary.csv"))?;
     w.write_record(Summary::HEADER)?;
     w.write_record(summary.row())?;
@@ -203,7 +310,7 @@ pub fn write_run(
         std::fs::write(stage.path(file), chart.to_svg()?)?;
     }
     std::fs::write(stage.path("report.md"), markdown(s, a, summary))?;
-    stage.commit()
+    Ok(())
 }
 
 fn cell(x: Option<f64>, digits: usize) -> String {

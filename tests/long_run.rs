@@ -1,0 +1,95 @@
+//! A long run: one hour of simulated time through `cosim run`, with memory
+//! that does not grow with the run's length and a replay that still
+//! reproduces the physics path at its end.
+
+use std::path::Path;
+use std::process::Command;
+
+/// Peak resident memory (kB) of `cosim run` on `file`, sampled from /proc
+/// every 20 ms, and the summary it wrote.
+fn run_and_watch(file: &Path, out: &Path) -> (u64, String) {
+    let mut child = Command::new(assert_cmd::cargo::cargo_bin("cosim"))
+        .arg("run")
+        .arg(file)
+        .arg("-o")
+        .arg(out)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let status_path = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&status_path) {
+            if let Some(kb) = text
+                .lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|v| v.parse::<u64>().ok())
+            {
+                peak = peak.max(kb);
+            }
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            assert!(status.success(), "cosim run failed on {}", file.display());
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let name = file.file_stem().unwrap().to_str().unwrap();
+    (
+        peak,
+        std::fs::read_to_string(out.join(name).join("summary.csv")).unwrap(),
+    )
+}
+
+fn column(summary: &str, name: &str) -> f64 {
+    let mut lines = summary.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    row[header.iter().position(|h| *h == name).unwrap()]
+        .parse()
+        .unwrap()
+}
+
+/// The §5.2 Ackermann turn for 6 minutes and for 1 hour (191 laps), trace
+/// every 50 ms. Held in memory, the hour's 72 000 samples would take about
+/// 30 MB more than the 6 minutes' 7 200; streamed, the peak memory of the two
+/// must differ by less than 8 MB. At the end of the hour the replay of the
+/// measured slip is still within 0.1 % of the distance travelled.
+#[test]
+fn one_hour_run_has_flat_memory_and_a_consistent_replay() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron"),
+    )
+    .unwrap();
+    let make = |name: &str, duration_s: f64| {
+        let text = base
+            .replace(
+                "name: \"paper_turn_ackermann\"",
+                &format!("name: \"{name}\""),
+            )
+            .replace("duration_s: 18.85", &format!("duration_s: {duration_s:?}"))
+            .replace("dt_s: 0.001", "dt_s: 0.002")
+            .replace("output_interval_s: 0.01", "output_interval_s: 0.05");
+        let path = dir.path().join(format!("{name}.ron"));
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let (short, long) = (make("six_minutes", 360.0), make("one_hour", 3600.0));
+    let out = dir.path().join("out");
+    let (peak_short, _) = run_and_watch(&short, &out);
+    let (peak_long, summary) = run_and_watch(&long, &out);
+    assert!(
+        peak_long < peak_short + 8 * 1024,
+        "memory grows with the run: {peak_short} kB for 6 min, {peak_long} kB for 1 h"
+    );
+    let distance = column(&summary, "distance_m");
+    let replay = column(&summary, "replay_final_error_m");
+    assert!(distance > 3500.0, "distance {distance} m");
+    assert!(
+        replay < 1e-3 * distance,
+        "replay error {replay} m after {distance} m"
+    );
+    eprintln!("peak RSS: {peak_short} kB (6 min), {peak_long} kB (1 h); replay error {replay:.3e} m over {distance:.0} m");
+}
