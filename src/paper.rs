@@ -570,9 +570,19 @@ pub fn claims() -> Vec<Claim> {
         verdict: if min > 0.6 {
             "reproduced at every radius and case".into()
         } else {
+            let above = gains.iter().filter(|g| g.3 > 0.6).count();
+            let worse: Vec<String> = gains
+                .iter()
+                .filter(|g| g.3 < 0.0)
+                .map(|g| format!("{} {} R = {} m", g.0, g.1.abbreviation(), g.2))
+                .collect();
+            let worse_text = match (worse.first(), worse.last()) {
+                (Some(a), Some(b)) => format!("; ES is worse at {} points (from {a} to {b})", worse.len()),
+                _ => "; ES is better at every point".into(),
+            };
             format!(
-                "reproduced only in part: ES is better everywhere (smallest gain {}), but the gain exceeds 60 % only at small radii; at large radius it tends to the small-angle value, {} for case III. The paper's figure is read at small R/L",
-                pct(min),
+                "reproduced only in part: the gain exceeds 60 % at {above} of {} points{worse_text}; at large radius the gain tends to the small-angle value, {} for case III",
+                gains.len(),
                 pct(limit_gain)
             )
         },
@@ -675,8 +685,8 @@ pub fn claims() -> Vec<Claim> {
     });
 
     // §5.1 observations on Fig. 4–6: β hurts more than α; II smaller than I and III.
-    let mut beta_worse = true;
-    let mut mixed_smaller = true;
+    let (mut points, mut beta_worse, mut mixed_smaller) = (0usize, 0usize, 0usize);
+    let mut worst_mixed: Option<(GeometryKind, f64, f64, f64, f64)> = None;
     for kind in GeometryKind::ALL {
         for &k in &[0.1, 0.3, 0.5, 0.7] {
             for r in radii() {
@@ -687,18 +697,39 @@ pub fn claims() -> Vec<Claim> {
                 ) else {
                     continue;
                 };
-                beta_worse &= i.1.abs() > iii.1.abs();
-                mixed_smaller &= ii.1.abs() < i.1.abs() && ii.1.abs() < iii.1.abs();
+                points += 1;
+                beta_worse += usize::from(i.1.abs() > iii.1.abs());
+                let smaller = ii.1.abs() < i.1.abs().min(iii.1.abs());
+                mixed_smaller += usize::from(smaller);
+                let excess = ii.1.abs() - i.1.abs().min(iii.1.abs());
+                if !smaller && worst_mixed.is_none_or(|w| excess > w.4) {
+                    worst_mixed = Some((kind, k, r, ii.1, excess));
+                }
             }
         }
     }
+    let where_not = worst_mixed.map_or(String::new(), |(kind, k, r, per, _)| {
+        format!(
+            "; it fails most for {} at k = {k}, R = {r} m, where case II gives PER {per:.4} (with α = β the sines cancel, but cos(β − γ)/cos γ grows with γ)",
+            kind.abbreviation()
+        )
+    });
     out.push(Claim {
         source: "§5.1, Fig. 4–6".into(),
         paper: "β produces a bigger error than α (case I against III); α = β (case II) gives a smaller ratio than I and III".into(),
         cosim: format!(
-            "|PER| case I > case III at every geometry, k and R = 2–20 m: {beta_worse}; |PER| case II < I and III everywhere: {mixed_smaller}"
+            "L = 2 m, k = 0.1–0.7, R = 2–20 m, all three geometries ({points} points): |PER| case I > case III at {beta_worse}; |PER| case II below both I and III at {mixed_smaller}{where_not}"
         ),
-        verdict: if beta_worse && mixed_smaller { "reproduced".into() } else { "differs (see the CSV of Fig. 4–6)".into() },
+        verdict: if beta_worse == points && mixed_smaller == points {
+            "reproduced".into()
+        } else if beta_worse == points {
+            format!(
+                "reproduced for β against α; the case II claim holds at {mixed_smaller} of {points} points ({:.0} %), so \"smaller\" is the rule, not universal",
+                100.0 * mixed_smaller as f64 / points as f64
+            )
+        } else {
+            format!("differs: case I above case III at {beta_worse} of {points} points")
+        },
     });
     out
 }
@@ -726,7 +757,7 @@ fn markdown(figs: &[Figure], claims: &[Claim], rel: &str) -> String {
     );
     let reproduced = claims
         .iter()
-        .filter(|c| c.verdict.starts_with("reproduced"))
+        .filter(|c| c.verdict == "reproduced" || c.verdict.starts_with("reproduced ("))
         .count();
     let _ = writeln!(
         md,
@@ -746,10 +777,14 @@ fn markdown(figs: &[Figure], claims: &[Claim], rel: &str) -> String {
         "\n## Claims\n\n| where | the paper | cosim | verdict |\n|---|---|---|---|"
     );
     for c in claims {
+        let cell = |t: &str| t.replace('|', "\\|");
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} |",
-            c.source, c.paper, c.cosim, c.verdict
+            cell(&c.source),
+            cell(&c.paper),
+            cell(&c.cosim),
+            cell(&c.verdict)
         );
     }
     let _ = writeln!(md, "\n## Parameters the paper does not state\n");

@@ -105,7 +105,8 @@ pub fn md_table(header: &[&str], rows: &[Vec<String>]) -> String {
         vec!["---"; header.len()].join("|")
     );
     for r in rows {
-        let _ = writeln!(s, "| {} |", r.join(" | "));
+        let cells: Vec<String> = r.iter().map(|c| c.replace('|', "\\|")).collect();
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
     }
     s
 }
