@@ -4,23 +4,15 @@
 //! The default run takes a fast subset (400 cases); the full suite of
 //! 12 000 cases is `cargo test --release --test bad_input -- --ignored`.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{check_fails, cosim, scenario_files};
+
+use std::path::Path;
 use std::process::Command as Std;
 
-use assert_cmd::Command;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-fn scenario_files() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-            .collect();
-    v.sort();
-    v
-}
 
 /// Byte ranges of the numeric literals of a RON text, outside comments and strings.
 fn numbers(text: &str) -> Vec<(usize, usize)> {
@@ -399,16 +391,7 @@ fn targeted_messages() {
         let offset = text.find(to).unwrap();
         let line =
             text[..offset].lines().count().max(1) + usize::from(text[..offset].ends_with('\n'));
-        let err = Command::cargo_bin("cosim")
-            .unwrap()
-            .arg("check")
-            .arg(&path)
-            .assert()
-            .code(2)
-            .get_output()
-            .stderr
-            .clone();
-        let msg = String::from_utf8(err).unwrap();
+        let msg = check_fails(&path);
         assert!(msg.contains(expected), "{to}: {msg}");
         assert!(
             msg.contains(&format!("bad.ron:{line}:")),
@@ -424,16 +407,7 @@ fn huge_file_is_refused() {
     let path = dir.path().join("huge.ron");
     let f = std::fs::File::create(&path).unwrap();
     f.set_len(100 * 1024 * 1024).unwrap();
-    let err = Command::cargo_bin("cosim")
-        .unwrap()
-        .arg("check")
-        .arg(&path)
-        .assert()
-        .code(2)
-        .get_output()
-        .stderr
-        .clone();
-    let msg = String::from_utf8(err).unwrap();
+    let msg = check_fails(&path);
     assert!(
         msg.contains("huge.ron:1:1:") && msg.contains("at most 1048576 bytes"),
         "{msg}"
@@ -446,8 +420,7 @@ fn sigkill_mid_run_keeps_the_earlier_result() {
     let out = tempfile::tempdir().unwrap();
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/mine_turn.ron");
     let bin = assert_cmd::cargo::cargo_bin("cosim");
-    Command::cargo_bin("cosim")
-        .unwrap()
+    cosim()
         .arg("run")
         .arg(&scenario)
         .arg("-o")

@@ -1,23 +1,10 @@
 //! The binary, run as a user runs it, in a temporary folder.
 
-use std::path::{Path, PathBuf};
+mod common;
 
-use assert_cmd::Command;
+use common::{check_fails, cosim, scenario_files};
 
-fn cosim() -> Command {
-    Command::cargo_bin("cosim").unwrap()
-}
-
-fn scenarios() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios"))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "ron"))
-            .collect();
-    v.sort();
-    v
-}
+use std::path::Path;
 
 fn read_summary(path: &Path) -> std::collections::HashMap<String, String> {
     let mut r = csv::Reader::from_path(path).unwrap();
@@ -33,7 +20,7 @@ fn read_summary(path: &Path) -> std::collections::HashMap<String, String> {
 /// Every file in scenarios/ passes `cosim check`.
 #[test]
 fn every_scenario_checks() {
-    for f in scenarios() {
+    for f in scenario_files() {
         cosim().arg("check").arg(&f).assert().success();
     }
 }
@@ -46,7 +33,7 @@ fn every_scenario_checks() {
 #[test]
 fn every_scenario_runs_and_its_replay_reproduces_the_physics() {
     let out = tempfile::tempdir().unwrap();
-    for f in scenarios() {
+    for f in scenario_files() {
         cosim()
             .arg("run")
             .arg(&f)
@@ -95,7 +82,7 @@ fn every_scenario_runs_and_its_replay_reproduces_the_physics() {
 /// Two runs of a scenario give byte-identical trace.csv.
 #[test]
 fn runs_are_deterministic() {
-    let f = &scenarios()[0];
+    let f = &scenario_files()[0];
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     for d in [&a, &b] {
         cosim()
@@ -130,15 +117,7 @@ fn negative_mass_is_reported_with_its_position_and_range() {
         .unwrap()
         + 1;
     let col = bad.lines().nth(line - 1).unwrap().find("mass_kg").unwrap() + 1;
-    let out = cosim()
-        .arg("check")
-        .arg(&path)
-        .assert()
-        .code(2)
-        .get_output()
-        .stderr
-        .clone();
-    let msg = String::from_utf8(out).unwrap();
+    let msg = check_fails(&path);
     let expected = format!(
         "{}:{line}:{col}: vehicle.body.mass_kg = -400 is outside its valid range (0, 1000000] kg",
         path.display()
@@ -161,15 +140,7 @@ fn syntax_error_is_located() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bad.ron");
     std::fs::write(&path, "Scenario(\n  name: \"x\",\n  duration_s: ,\n)").unwrap();
-    let out = cosim()
-        .arg("check")
-        .arg(&path)
-        .assert()
-        .code(2)
-        .get_output()
-        .stderr
-        .clone();
-    let msg = String::from_utf8(out).unwrap();
+    let msg = check_fails(&path);
     assert!(msg.contains(&format!("{}:3:", path.display())), "{msg}");
 }
 

@@ -1,13 +1,11 @@
 //! Sweeps: the bytes of runs.csv do not depend on the thread count or the
 //! sharding, and merged shards equal the unsharded run.
 
+mod common;
+
+use common::cosim;
+
 use std::path::{Path, PathBuf};
-
-use assert_cmd::Command;
-
-fn cosim() -> Command {
-    Command::cargo_bin("cosim").unwrap()
-}
 
 /// A 12-run sweep of short runs over speed, μ and tyre model, written next
 /// to a copy of the §5.2 Ackermann scenario.

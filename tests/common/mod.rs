@@ -76,3 +76,33 @@ pub fn linear_vehicle(
 )"#
     )
 }
+
+/// The cosim binary.
+pub fn cosim() -> assert_cmd::Command {
+    assert_cmd::Command::cargo_bin("cosim").unwrap()
+}
+
+/// Every scenario file of `scenarios/`, sorted.
+pub fn scenario_files() -> Vec<std::path::PathBuf> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// `cosim check FILE`, which must exit 2; its stderr.
+pub fn check_fails(path: &std::path::Path) -> String {
+    let out = cosim()
+        .arg("check")
+        .arg(path)
+        .assert()
+        .code(2)
+        .get_output()
+        .stderr
+        .clone();
+    String::from_utf8(out).unwrap()
+}
