@@ -286,3 +286,46 @@ fn divergence_is_caught() {
     );
     assert_finite(&partial.trace, "partial");
 }
+
+/// Pure pursuit on a polyline with segments much longer than the look-ahead
+/// (the look-ahead point is where the path leaves the look-ahead circle, not a
+/// vertex): 40 m east, 45° corners, then north. The rear axle stays within
+/// 1 m of the path: pure pursuit cuts a corner of angle φ by about
+/// L_d (1 − cos(φ/2)) = 0.46 m at L_d = 6 m, and the 30°/s steering-rate
+/// limit adds an overshoot after each corner (measured in all: 0.85 m).
+#[test]
+fn pure_pursuit_follows_a_polyline() {
+    let points = [(0.0, 0.0), (40.0, 0.0), (60.0, 20.0), (60.0, 60.0)];
+    let path = format!("Polyline({points:?})");
+    let text = car(
+        &format!("PurePursuit(path: {path}, lookahead_m: 6.0)"),
+        "Constant(4.0)",
+        "(x_m: 0.0, y_m: 0.0)",
+        25.0,
+    );
+    let trace = simulate(&scenario(&text)).unwrap();
+    assert_finite(&trace, "polyline");
+    let dist = |x: f64, y: f64| {
+        points
+            .windows(2)
+            .map(|w| {
+                let ((ax, ay), (bx, by)) = (w[0], w[1]);
+                let (dx, dy) = (bx - ax, by - ay);
+                let t = (((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+                (ax + t * dx - x).hypot(ay + t * dy - y)
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let worst = trace
+        .samples
+        .iter()
+        .map(|s| dist(s.kin.x_m, s.kin.y_m))
+        .fold(0.0, f64::max);
+    assert!(worst < 1.0, "off the polyline by {worst} m");
+    let last = trace.samples.last().unwrap();
+    assert!(
+        last.kin.y_m > 45.0,
+        "reached the last leg: y = {}",
+        last.kin.y_m
+    );
+}

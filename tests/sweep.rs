@@ -201,3 +201,50 @@ fn slurm_job_array_equals_the_local_run() {
         "the Slurm job array's merged runs.csv differs from the local run"
     );
 }
+
+/// Random sampling: reproducible from its seed, every value inside its axis,
+/// and a Variants axis that changes several fields at once (a geometry with
+/// its drive) gives valid scenarios.
+#[test]
+fn random_sampling_is_seeded_and_in_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron");
+    std::fs::copy(base, dir.path().join("base.ron")).unwrap();
+    let text = |seed: u64| {
+        format!(
+            r#"Sweep(
+    name: "random",
+    base: "base.ron",
+    sampling: Random(samples: 50, seed: {seed}),
+    axes: [
+        (name: "mu", field: "terrain.default_mu", values: Uniform(0.2, 0.9)),
+        (name: "mass_kg", field: "vehicle.body.mass_kg", values: List([300.0, 400.0, 500.0])),
+        (name: "geometry", values: Variants([
+            ("ackermann", []),
+            ("explicit", [("vehicle.geometry", "Explicit(wheelbase_m: 2.0)"), ("vehicle.drive", "All"), ("start.heading_deg", "19.4712206")]),
+        ])),
+    ],
+)"#
+        )
+    };
+    let load = |seed: u64| {
+        let path = dir.path().join(format!("random{seed}.ron"));
+        std::fs::write(&path, text(seed)).unwrap();
+        cosim::sweep::Plan::load(&path).unwrap()
+    };
+    let (a, b, c) = (load(7), load(7), load(8));
+    assert_eq!(a.runs, b.runs, "same seed, same runs");
+    assert_ne!(a.runs, c.runs, "another seed, other runs");
+    let mut geometries = std::collections::BTreeSet::new();
+    for run in &a.runs {
+        let mu: f64 = run.labels[0].parse().unwrap();
+        assert!((0.2..0.9).contains(&mu), "μ = {mu}");
+        assert!(["300", "400", "500"].contains(&run.labels[1].as_str()));
+        geometries.insert(run.labels[2].clone());
+        let s = cosim::scenario::parse(&a.scenario_text(run).unwrap())
+            .unwrap_or_else(|e| panic!("run {}: {e:?}", run.index));
+        assert_eq!(s.terrain.default_mu, mu);
+        assert_eq!(s.vehicle.geometry.name(), run.labels[2]);
+    }
+    assert_eq!(geometries.len(), 2, "both variants drawn in 50 samples");
+}

@@ -164,17 +164,29 @@ impl PurePursuit {
             }
         }
         self.progress = best;
-        // Walk forward to the first point at least L_d away.
+        // Walk forward from the nearest segment to where the path leaves the
+        // look-ahead circle: the forward intersection of |p + t d − x| = L_d
+        // with a segment (t ∈ [0, 1]), or the path's end.
         let mut target = self.segment(best).1;
         for k in 0..nseg {
             let i = best + k;
             if !self.closed && i >= nseg {
                 break;
             }
-            let p = self.segment(i).1;
-            target = p;
-            if (p.0 - x).hypot(p.1 - y) >= self.lookahead_m {
-                break;
+            let (a, b) = self.segment(i);
+            target = b;
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let (fx, fy) = (a.0 - x, a.1 - y);
+            let qa = dx * dx + dy * dy;
+            let qb = 2.0 * (fx * dx + fy * dy);
+            let qc = fx * fx + fy * fy - self.lookahead_m * self.lookahead_m;
+            let disc = qb * qb - 4.0 * qa * qc;
+            if qa > 0.0 && disc >= 0.0 {
+                let t = (-qb + disc.sqrt()) / (2.0 * qa);
+                if (0.0..=1.0).contains(&t) {
+                    target = (a.0 + t * dx, a.1 + t * dy);
+                    break;
+                }
             }
         }
         let (dx, dy) = (target.0 - x, target.1 - y);

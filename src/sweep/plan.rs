@@ -239,7 +239,16 @@ impl Plan {
                 Choice::Variant(_, e) => e.clone(),
                 other => {
                     let value = match other {
-                        Choice::Number(x) => format!("{x:?}"),
+                        // The label's text, so that runs.csv and the run agree
+                        // to the digit (a float literal for RON).
+                        Choice::Number(_) => {
+                            let l = other.label();
+                            if l.contains(['.', 'e', 'E']) {
+                                l
+                            } else {
+                                format!("{l}.0")
+                            }
+                        }
                         Choice::Text(t) => t.clone(),
                         Choice::Variant(..) => unreachable!(),
                     };
