@@ -1,5 +1,6 @@
-//! The physics step loop of each geometry: 1000 steps of the paper's §5.2
-//! turn per iteration (world construction excluded), reported as steps/s.
+//! The physics step loop of each geometry as `cosim run` drives it: 1000
+//! steps per iteration with a sample recorded every 10th step (the default
+//! 10 ms output at dt = 1 ms), world construction excluded, as steps/s.
 
 use std::path::Path;
 
@@ -24,8 +25,8 @@ fn step_loop(c: &mut Criterion) {
             b.iter_batched(
                 || cosim::simulate::build(&scenario),
                 |mut sim| {
-                    for _ in 0..STEPS {
-                        std::hint::black_box(sim.step().expect("no divergence"));
+                    for i in 0..STEPS {
+                        std::hint::black_box(sim.step_recording(i % 10 == 0).expect("no divergence"));
                     }
                     sim
                 },
