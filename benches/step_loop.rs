@@ -26,7 +26,9 @@ fn step_loop(c: &mut Criterion) {
                 || cosim::simulate::build(&scenario),
                 |mut sim| {
                     for i in 0..STEPS {
-                        std::hint::black_box(sim.step_recording(i % 10 == 0).expect("no divergence"));
+                        std::hint::black_box(
+                            sim.step_recording(i % 10 == 0).expect("no divergence"),
+                        );
                     }
                     sim
                 },
