@@ -166,18 +166,8 @@ impl Vehicle {
         }
     }
 
-    /// Simulated time (s).
-    pub fn time_s(&self) -> f64 {
-        self.t_s
-    }
-
-    /// The terrain.
-    pub fn terrain(&self) -> &Terrain {
-        &self.terrain
-    }
-
     /// Current sensor readings.
-    pub fn kinematics(&self, bodies: &RigidBodySet) -> Kinematics {
+    fn kinematics(&self, bodies: &RigidBodySet) -> Kinematics {
         read_kinematics(
             &self.spec.geometry,
             &bodies[self.bodies.rear],
@@ -431,11 +421,6 @@ impl Simulation {
     /// Simulated time (s).
     pub fn time_s(&self) -> f64 {
         self.vehicle.t_s
-    }
-
-    /// The terrain.
-    pub fn terrain(&self) -> &Terrain {
-        &self.vehicle.terrain
     }
 
     /// Current sensor readings.
