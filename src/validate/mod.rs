@@ -134,7 +134,7 @@ pub fn validate(dir: &Path, scenarios_dir: &Path, size: Size) -> Result<Vec<Path
     let reports = [
         physics::report(size)?,
         replay::report(scenarios_dir, size)?,
-        slip::report(size)?,
+        slip::report(scenarios_dir, size)?,
         ranking::report(size)?,
     ];
     for r in &reports {

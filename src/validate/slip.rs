@@ -1,6 +1,7 @@
 //! slip_percentage.md: is slip a fixed percentage of the steering angle?
 
 use std::fmt::Write as _;
+use std::path::Path;
 
 use anyhow::Result;
 
@@ -113,7 +114,36 @@ fn cases(size: Size) -> Vec<Case> {
 }
 
 /// Builds the report.
-pub fn report(size: Size) -> Result<Report> {
+/// The LHD of `mine_turn.ron` on uniform ground of its default μ (wet
+/// concrete), at several speeds on its R = 15 m turn: the physically
+/// consistent percentages of the vehicle class the paper's kα = 66.19 %,
+/// kβ = 16.62 % come from. Rows: speed (m/s) and its summary.
+fn lhd(scenarios_dir: &Path, size: Size) -> Result<Vec<(f64, Summary)>> {
+    let base = crate::scenario::load(&scenarios_dir.join("mine_turn.ron"))?;
+    let speeds = size.pick(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], vec![4.0]);
+    let scen: Vec<_> = speeds
+        .iter()
+        .map(|&v| {
+            let mut s = base.clone();
+            s.name = format!("lhd_{v}");
+            s.terrain.patches.clear();
+            s.driver.speed = crate::physics::driver::SpeedSpec::Constant(v);
+            s.start.speed_mps = None;
+            s.duration_s = 40.0;
+            s.analysis.steady_after_s = Some(20.0);
+            Ok(s)
+        })
+        .collect();
+    let res = run_all(&scen);
+    speeds
+        .iter()
+        .zip(res)
+        .map(|(&v, r)| Ok((v, r.map_err(|e| anyhow::anyhow!("{e}"))?)))
+        .collect()
+}
+
+/// Builds the report; the LHD comes from `scenarios_dir/mine_turn.ron`.
+pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let mut rep = Report {
         name: "slip_percentage".into(),
         ..Default::default()
@@ -402,12 +432,72 @@ pub fn report(size: Size) -> Result<Report> {
     let sub = |v: &[f64]| linear_idx.iter().map(|&i| v[i]).collect::<Vec<f64>>();
     let (lp, lc) = (sub(&err_pct), sub(&err_comp));
     let _ = writeln!(md, "- **Over speed and radius alone (sweeps A and B, linear tyres, {} runs):** fixed percentages mean |error| {:.2e} (max {:.2e}); compliance {:.2e} (max {:.2e}). The compliance model carries across speed; the percentages do not.", linear_idx.len(), mean_cv(&lp).0, max(&lp), mean_cv(&lc).0, max(&lc));
+    let lhd_rows = lhd(scenarios_dir, size)?;
+    if let Some((_, s)) = lhd_rows.iter().find(|(v, _)| *v == 4.0) {
+        rep.keys
+            .push(("lhd_v4_k_alpha".into(), s.k_alpha.unwrap_or(f64::NAN)));
+        rep.keys
+            .push(("lhd_v4_k_beta".into(), s.k_beta.unwrap_or(f64::NAN)));
+    }
+    let lhd_k: Vec<f64> = lhd_rows
+        .iter()
+        .map(|(_, s)| s.k_alpha.unwrap_or(f64::NAN))
+        .collect();
+    let lhd_kb: Vec<f64> = lhd_rows
+        .iter()
+        .map(|(_, s)| s.k_beta.unwrap_or(f64::NAN))
+        .collect();
+    let _ = writeln!(
+        md,
+        "- **The loader itself.** The 46 t articulated LHD of `mine_turn.ron` (Fiala tyres, μ = 0.55) on its R = 15 m turn at 1–6 m/s: kα = {:.1}–{:.1} %, kβ = {:.1}–{:.1} %, kβ/kα = {:.3}–{:.3}, against the 66.19 % and 16.62 % the paper quotes for an LHD. This tyre-force model reproduces neither that magnitude at mine speeds nor the kα ≫ kβ split; the measured percentages may carry effects it leaves out (tyre and frame compliance, a rough floor, the statistical filter that estimated them) — an open question, not a verdict on them.",
+        100.0 * lhd_k.iter().copied().fold(f64::INFINITY, f64::min),
+        100.0 * lhd_k.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        100.0 * lhd_kb.iter().copied().fold(f64::INFINITY, f64::min),
+        100.0 * lhd_kb.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        lhd_kb.iter().zip(&lhd_k).map(|(b, a)| b / a).fold(f64::INFINITY, f64::min),
+        lhd_kb.iter().zip(&lhd_k).map(|(b, a)| b / a).fold(f64::NEG_INFINITY, f64::max),
+    );
     let _ = writeln!(md, "\n**When to rely on the paper's model.** Slip is a fixed percentage of the steering angle only at one speed, one load and CG, one set of tyres, and lateral accelerations well inside the friction limit. Then k does not depend on the radius, and eq. (7)–(9) with one (kα, kβ) predict the PER. Across speeds k scales as V²/(L + K V²); near the friction limit it grows; a k measured in one regime must not be carried to another. Slip proportional to lateral acceleration (a cornering compliance, the linear bicycle model's own law) holds across speed and radius, and is the better model to carry.\n");
     let _ = writeln!(md, "## Spread of k by sweep\n");
     md.push_str(&md_table(&group_header, &group_rows));
     let _ = writeln!(md, "\n![k](slip_percentage/k.svg)\n\n## Every run\n");
     md.push_str(&md_table(&header, &rows));
-    let _ = writeln!(md, "\nData: `slip_percentage/runs.csv`.");
+    let lhd_header = [
+        "V (m/s)",
+        "γ (deg)",
+        "a_y (m/s²)",
+        "α (deg)",
+        "β (deg)",
+        "kα",
+        "kβ",
+        "PER measured",
+    ];
+    let lhd_table: Vec<Vec<String>> = lhd_rows
+        .iter()
+        .map(|(v, s)| {
+            vec![
+                f(*v, 1),
+                f(s.steering_deg, 3),
+                f(s.lat_accel_mean_mps2, 3),
+                f(s.alpha_mean_deg, 4),
+                f(s.beta_mean_deg, 4),
+                f(s.k_alpha.unwrap_or(f64::NAN), 5),
+                f(s.k_beta.unwrap_or(f64::NAN), 5),
+                f(s.per_measured.unwrap_or(f64::NAN), 5),
+            ]
+        })
+        .collect();
+    let _ = writeln!(
+        md,
+        "\n## The LHD of mine_turn.ron, R = 15 m, wet concrete\n"
+    );
+    md.push_str(&md_table(&lhd_header, &lhd_table));
+    rep.files
+        .push(("lhd.csv".into(), csv_text(&lhd_header, &lhd_table)));
+    let _ = writeln!(
+        md,
+        "\nData: `slip_percentage/runs.csv`, `slip_percentage/lhd.csv`."
+    );
     rep.markdown = md;
     Ok(rep)
 }
