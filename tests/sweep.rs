@@ -158,8 +158,10 @@ fn batched_runs_equal_unbatched_runs() {
 
 /// The same sweep as a Slurm job array on a one-node cluster started on
 /// localhost by tests/slurm/job_array.sh: the merged shards equal the local
-/// run byte for byte. Where Slurm cannot be started the test says so on
-/// stderr ("SKIPPED: …") and does not claim the comparison.
+/// run byte for byte. Where Slurm cannot be started the test prints
+/// "SKIPPED …: reason" (also into target/tmp/skipped.txt, which .ci/run
+/// prints) and does not claim the comparison; with COSIM_REQUIRE_SLURM set
+/// it fails instead.
 #[test]
 fn slurm_job_array_equals_the_local_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -184,10 +186,23 @@ fn slurm_job_array_equals_the_local_run() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     if out.status.code() == Some(77) {
-        eprintln!(
+        // The reason goes to the test output (shown with --nocapture) and to
+        // target/tmp/skipped.txt, which .ci/run prints after the tests; with
+        // COSIM_REQUIRE_SLURM set a skip is a failure.
+        let reason = format!(
             "SKIPPED slurm_job_array_equals_the_local_run: {}",
             stdout.trim()
         );
+        assert!(
+            std::env::var_os("COSIM_REQUIRE_SLURM").is_none(),
+            "Slurm is required but could not start: {reason}"
+        );
+        eprintln!("{reason}");
+        let skipped = Path::new(env!("CARGO_TARGET_TMPDIR")).join("skipped.txt");
+        let mut text = std::fs::read_to_string(&skipped).unwrap_or_default();
+        text.push_str(&reason);
+        text.push('\n');
+        std::fs::write(skipped, text).unwrap();
         return;
     }
     assert!(
