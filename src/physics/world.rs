@@ -418,11 +418,6 @@ impl Simulation {
         Self { world, vehicle }
     }
 
-    /// Simulated time (s).
-    pub fn time_s(&self) -> f64 {
-        self.vehicle.t_s
-    }
-
     /// Current sensor readings.
     pub fn kinematics(&self) -> Kinematics {
         self.vehicle.kinematics(&self.world.bodies)
