@@ -22,6 +22,7 @@ impl StagedDir {
         );
         std::fs::create_dir_all(parent)
             .with_context(|| format!("creating {}", parent.display()))?;
+        remove_stale(parent, name);
         let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).ok();
@@ -78,6 +79,29 @@ impl Drop for StagedDir {
         // Not committed (an error on the way): remove the partial folder.
         if self.staging.exists() {
             std::fs::remove_dir_all(&self.staging).ok();
+        }
+    }
+}
+
+/// Removes the staging and set-aside folders of `name` left by processes
+/// that no longer run (a run killed mid-way), so they do not pile up. A
+/// folder whose process still runs (a concurrent run) is left alone.
+fn remove_stale(parent: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let file = e.file_name();
+        let Some(file) = file.to_str() else { continue };
+        let pid = [".partial-", ".old-"].iter().find_map(|tag| {
+            file.strip_prefix(&format!(".{name}{tag}"))
+                .and_then(|p| p.parse::<u32>().ok())
+        });
+        if let Some(pid) = pid {
+            let alive = Path::new("/proc").join(pid.to_string()).exists();
+            if !alive && Path::new("/proc/self").exists() {
+                std::fs::remove_dir_all(e.path()).ok();
+            }
         }
     }
 }
