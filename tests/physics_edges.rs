@@ -329,3 +329,44 @@ fn pure_pursuit_follows_a_polyline() {
         last.kin.y_m
     );
 }
+
+/// What `cosim run` does with a diverging run: the error names the step,
+/// time and cause, maps to exit code 1 (not 2: the file was valid), and the
+/// samples up to the fault are kept in a clearly named partial trace with no
+/// NaN or inf; no result folder is written.
+#[test]
+fn diverged_run_keeps_a_partial_trace_and_exits_1() {
+    // A target of 150 m/s with an unlimited drive: the car accelerates at the
+    // friction limit of its driven rear axle (≈ 3.5 m/s²) until the 100 m/s
+    // guard trips after ~27 s. The scenario check would refuse the target;
+    // it is bypassed on purpose.
+    let mut s = scenario(&car(
+        "AngleDeg(0.0)",
+        "Constant(5.0)",
+        "(x_m: 0.0, y_m: 0.0)",
+        40.0,
+    ));
+    s.driver.speed = cosim::physics::driver::SpeedSpec::Constant(150.0);
+    s.vehicle.max_drive_force_n = 1.0e6;
+    s.start.speed_mps = Some(5.0);
+    let out = tempfile::tempdir().unwrap();
+    let err = cosim::report::run_report::run_streamed(out.path(), &s).expect_err("must diverge");
+    let msg = format!("{err:#}");
+    assert!(
+        msg.contains("simulation diverged at step")
+            && msg.contains("m/s above the bound of 100 m/s"),
+        "{msg}"
+    );
+    assert!(msg.contains("edge.partial-trace.csv"), "{msg}");
+    assert_eq!(cosim::cli::exit_code(&err), 1);
+    let partial = std::fs::read_to_string(out.path().join("edge.partial-trace.csv")).unwrap();
+    assert!(partial.starts_with("t_s,x_m,y_m,"));
+    // One row per 10 ms up to the fault, the last below the bound.
+    let rows = partial.lines().count() - 1;
+    assert!(rows > 2000, "{rows} rows kept");
+    assert!(!partial.contains("NaN") && !partial.contains("inf"));
+    assert!(
+        !out.path().join("edge").exists(),
+        "no result folder for a diverged run"
+    );
+}
