@@ -135,7 +135,7 @@ pub fn validate(dir: &Path, scenarios_dir: &Path, size: Size) -> Result<Vec<Path
         physics::report(size)?,
         replay::report(scenarios_dir, size)?,
         slip::report(scenarios_dir, size)?,
-        ranking::report(size)?,
+        ranking::report(scenarios_dir, size)?,
     ];
     for r in &reports {
         out.push(r.write(dir)?);

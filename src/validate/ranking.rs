@@ -1,6 +1,7 @@
 //! geometry_ranking.md: AS, RS and ES under emergent slip.
 
 use std::fmt::Write as _;
+use std::path::Path;
 
 use anyhow::Result;
 
@@ -13,7 +14,27 @@ use crate::report::plot::{Chart, Series};
 use crate::report::summary::Summary;
 
 /// Builds the report.
-pub fn report(size: Size) -> Result<Report> {
+/// The paper's own §5.2 turn (R = 3 m, V = 1 m/s, L = 2 m, one lap) with
+/// emergent slip: the committed `paper_turn_*.ron` scenarios.
+fn paper_turns(scenarios_dir: &Path) -> Result<Vec<Summary>> {
+    let scen: Vec<_> = [
+        "paper_turn_ackermann",
+        "paper_turn_articulated",
+        "paper_turn_explicit",
+    ]
+    .iter()
+    .map(|n| {
+        crate::scenario::load(&scenarios_dir.join(format!("{n}.ron"))).map_err(|e| e.to_string())
+    })
+    .collect();
+    run_all(&scen)
+        .into_iter()
+        .map(|r| r.map_err(|e| anyhow::anyhow!("{e}")))
+        .collect()
+}
+
+/// Builds the report; the §5.2 turns come from `scenarios_dir`.
+pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let mut rep = Report {
         name: "geometry_ranking".into(),
         ..Default::default()
@@ -183,6 +204,24 @@ pub fn report(size: Size) -> Result<Report> {
     let (olo, ohi) = range(&over);
     let _ = writeln!(md, "- ES's margin over AS in |PER| at V = 4 m/s: {}. It comes from the finite-angle terms of eq. (1) and (5) and fades as L/R shrinks, instead of tending to the paper's constant 40 % (eq. (7) against (9) at the LHD percentages).", margin.join(", "));
     let _ = writeln!(md, "- The paper's model with the LHD percentages (column \"PER paper model\") gives PERs {:.0}–{:.0} times the measured ones in magnitude, and of the opposite sign (it assumes kα > kβ, oversteer; this car understeers): the percentages belong to a loader on a mine floor, not to a geometry.\n", olo, ohi);
+    let turns = paper_turns(scenarios_dir)?;
+    for t in &turns {
+        rep.keys.push((
+            format!("paper_turn_{}_final_error_m", t.geometry),
+            t.ideal_final_error_m,
+        ));
+    }
+    if let [a, r, e] = &turns[..] {
+        let _ = writeln!(
+            md,
+            "- **The paper's own turn** (§5.2: R = 3 m, V = 1 m/s, L = 2 m, one lap; the 400 kg robots of `scenarios/paper_turn_*.ron`, whose drive and mass split differ by geometry as a real build would): accumulated dead-reckoning error after the lap AS {:.4} m, RS {:.4} m, ES {:.4} m; PER {:.5}, {:.5}, {:.5}. The paper predicts ES smaller than AS and RS by more than 50 %; here ES is {:.0} % below AS — the tight-turn effect above, at L/R = 0.67 — but {:.0} % {} RS. These robots also differ in drive (AS rear, RS and ES all-wheel) and RS in its mass split, so this compares builds, not geometries alone; at 0.03 g their slip is tiny (k ≈ 1 %).\n",
+            a.ideal_final_error_m, r.ideal_final_error_m, e.ideal_final_error_m,
+            a.per_measured.unwrap_or(f64::NAN), r.per_measured.unwrap_or(f64::NAN), e.per_measured.unwrap_or(f64::NAN),
+            100.0 * (1.0 - e.ideal_final_error_m / a.ideal_final_error_m),
+            100.0 * (e.ideal_final_error_m / r.ideal_final_error_m - 1.0).abs(),
+            if e.ideal_final_error_m > r.ideal_final_error_m { "above" } else { "below" },
+        );
+    }
     let _ = writeln!(md, "**Which geometry?** ES still ranks first, but under emergent slip its lead is a tight-turn effect: large where L/R is large, about 1 % at R ≥ 15 L. Otherwise the positioning error is set by the lateral acceleration, the load distribution and the tyres (the understeer gradient), and the three geometries with matched mass, CG and tyres differ little. Choose ES where tight turns dominate the duty; otherwise choose for manoeuvrability and packaging, reduce positioning error through tyres, load distribution and speed, and model slip through lateral acceleration.\n");
     md.push_str(&md_table(&header, &rows));
     let _ = writeln!(
