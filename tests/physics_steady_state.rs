@@ -48,6 +48,25 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
+/// The bounds: α and β within 2 % of theory, R within 1 %.
+fn assert_matches_theory(what: &str, st: &common::Steady, alpha: f64, beta: f64, radius_m: f64) {
+    assert!(
+        rel(st.alpha_rad, alpha) < 0.02,
+        "{what}: α {} vs {alpha}",
+        st.alpha_rad
+    );
+    assert!(
+        rel(st.beta_rad, beta) < 0.02,
+        "{what}: β {} vs {beta}",
+        st.beta_rad
+    );
+    assert!(
+        rel(st.radius_m(), radius_m) < 0.01,
+        "{what}: R {} vs {radius_m}",
+        st.radius_m()
+    );
+}
+
 /// Ackermann against the linear bicycle model at three speeds, γ = 1.5°.
 /// Tolerances: 2 % on α and β and 1 % on R, the bounds; the model's
 /// neglected terms (cos δ, the ±t/2 wheel positions, the drive force) are
@@ -74,24 +93,13 @@ fn ackermann_matches_linear_bicycle_model() {
         assert!(ay <= 0.1 * 9.81, "a_y = {ay} above 0.1 g");
         let alpha_theory = M * ay * A / L / (2.0 * CR);
         let beta_theory = M * ay * B / L / (2.0 * CF);
-        assert!(
-            rel(st.alpha_rad, alpha_theory) < 0.02,
-            "V={v}: α {} vs {}",
-            st.alpha_rad,
-            alpha_theory
-        );
-        assert!(
-            rel(st.beta_rad, beta_theory) < 0.02,
-            "V={v}: β {} vs {}",
-            st.beta_rad,
-            beta_theory
-        );
         let r_theory = (L + k * v * v) / gamma;
-        assert!(
-            rel(st.radius_m(), r_theory) < 0.01,
-            "V={v}: R {} vs {}",
-            st.radius_m(),
-            r_theory
+        assert_matches_theory(
+            &format!("AS at {v} m/s"),
+            &st,
+            alpha_theory,
+            beta_theory,
+            r_theory,
         );
         slips.push((v, st.alpha_rad, st.beta_rad, st.radius_m()));
     }
@@ -129,26 +137,9 @@ fn explicit_matches_double_ackermann_theory() {
     assert!(ay <= 0.1 * 9.81);
     let f_f = M * ay * b / (L * gamma.cos());
     let f_r = M * ay * a / (L * gamma.cos());
-    assert!(
-        rel(st.alpha_rad, f_r / (2.0 * CR)) < 0.02,
-        "α {} vs {}",
-        st.alpha_rad,
-        f_r / (2.0 * CR)
-    );
-    assert!(
-        rel(st.beta_rad, f_f / (2.0 * CF)) < 0.02,
-        "β {} vs {}",
-        st.beta_rad,
-        f_f / (2.0 * CF)
-    );
     let k = (M / L) * (b / (2.0 * CF) - a / (2.0 * CR));
     let r_theory = (L + k * 64.0) / (2.0 * gamma);
-    assert!(
-        rel(st.radius_m(), r_theory) < 0.01,
-        "R {} vs {}",
-        st.radius_m(),
-        r_theory
-    );
+    assert_matches_theory("ES", &st, f_r / (2.0 * CR), f_f / (2.0 * CF), r_theory);
 }
 
 /// Articulated steering against the two-frame derivation above, γ = 3°.
@@ -182,26 +173,9 @@ fn articulated_matches_two_frame_theory() {
     let x = (m1 * (len - c1) + m2 * c2) / mass;
     let f_f = mass * ay * x / len;
     let f_r = mass * ay * (len - x) / len;
-    assert!(
-        rel(st.alpha_rad, f_r / (2.0 * CR)) < 0.02,
-        "α {} vs {}",
-        st.alpha_rad,
-        f_r / (2.0 * CR)
-    );
-    assert!(
-        rel(st.beta_rad, f_f / (2.0 * CF)) < 0.02,
-        "β {} vs {}",
-        st.beta_rad,
-        f_f / (2.0 * CF)
-    );
     let k = (mass / len) * (x / (2.0 * CF) - (len - x) / (2.0 * CR));
     let r_theory = (len + k * 49.0) / st.gamma_rad;
-    assert!(
-        rel(st.radius_m(), r_theory) < 0.01,
-        "R {} vs {}",
-        st.radius_m(),
-        r_theory
-    );
+    assert_matches_theory("RS", &st, f_r / (2.0 * CR), f_f / (2.0 * CF), r_theory);
 }
 
 /// Halving dt changes the steady α, β and R by less than 0.5 % (the issue's
