@@ -334,38 +334,34 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
             )
         })
         .collect();
+    let k_chart = |title: &str, x_label: &str, grp: char, extra: Vec<Series>| {
+        let mut series = vec![
+            Series::new("kα", series(grp, 0)).color(1),
+            Series::new("kβ", series(grp, 1)).color(2),
+        ];
+        series.extend(extra);
+        Chart {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: "k".into(),
+            series,
+            ..Default::default()
+        }
+    };
     let panels = vec![
-        Chart {
-            title: "A: k against R at V = 8 m/s".into(),
-            x_label: "R (m)".into(),
-            y_label: "k".into(),
-            series: vec![
-                Series::new("kα", series('A', 0)).color(1),
-                Series::new("kβ", series('A', 1)).color(2),
-            ],
-            ..Default::default()
-        },
-        Chart {
-            title: "B: k against V at γ = 3.72°".into(),
-            x_label: "V (m/s)".into(),
-            y_label: "k".into(),
-            series: vec![
-                Series::new("kα", series('B', 0)).color(1),
-                Series::new("kβ", series('B', 1)).color(2),
-                Series::new("kα linear theory", theory).color(1).dashed(),
-            ],
-            ..Default::default()
-        },
-        Chart {
-            title: "C: k against μ (Fiala), V = 8 m/s, R = 40 m".into(),
-            x_label: "μ".into(),
-            y_label: "k".into(),
-            series: vec![
-                Series::new("kα", series('C', 0)).color(1),
-                Series::new("kβ", series('C', 1)).color(2),
-            ],
-            ..Default::default()
-        },
+        k_chart("A: k against R at V = 8 m/s", "R (m)", 'A', vec![]),
+        k_chart(
+            "B: k against V at γ = 3.72°",
+            "V (m/s)",
+            'B',
+            vec![Series::new("kα linear theory", theory).color(1).dashed()],
+        ),
+        k_chart(
+            "C: k against μ (Fiala), V = 8 m/s, R = 40 m",
+            "μ",
+            'C',
+            vec![],
+        ),
     ];
     rep.files.push(("k.svg".into(), panels_to_svg(&panels)?));
 
