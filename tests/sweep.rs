@@ -263,3 +263,19 @@ fn random_sampling_is_seeded_and_in_range() {
     }
     assert_eq!(geometries.len(), 2, "both variants drawn in 50 samples");
 }
+
+/// The committed sweep files load and every run of them is a valid scenario.
+#[test]
+fn committed_sweeps_are_valid() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/sweeps");
+    for e in std::fs::read_dir(dir).unwrap() {
+        let path = e.unwrap().path();
+        let plan = cosim::sweep::Plan::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!plan.runs.is_empty(), "{}", path.display());
+        for run in &plan.runs {
+            let text = plan.scenario_text(run).unwrap();
+            cosim::scenario::parse(&text)
+                .unwrap_or_else(|e| panic!("{} run {}: {e:?}", path.display(), run.index));
+        }
+    }
+}
