@@ -23,7 +23,7 @@ fn step_loop(c: &mut Criterion) {
         let scenario = cosim::scenario::load(&path).expect("committed scenarios are valid");
         group.bench_function(name, |b| {
             b.iter_batched(
-                || cosim::simulate::build(&scenario),
+                || cosim::pipeline::build(&scenario),
                 |mut sim| {
                     for i in 0..STEPS {
                         std::hint::black_box(

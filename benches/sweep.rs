@@ -8,22 +8,26 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn batch(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron");
-    let mut base = cosim::scenario::load(&path).expect("committed scenarios are valid");
-    base.duration_s = 1.0;
+    let base = cosim::scenario::load(&path)
+        .expect("committed scenarios are valid")
+        .edited(|f| f.duration_s = 1.0)
+        .expect("1 s is a valid duration");
     let mut group = c.benchmark_group("batch");
     for n in [1usize, 8, 32] {
         // Slightly different speeds, as in a sweep.
         let runs: Vec<cosim::scenario::Scenario> = (0..n)
             .map(|i| {
-                let mut s = base.clone();
-                s.driver.speed = cosim::physics::driver::SpeedSpec::Constant(1.0 + 0.01 * i as f64);
-                s
+                base.edited(|f| {
+                    f.driver.speed =
+                        cosim::physics::driver::SpeedSpec::Constant(1.0 + 0.01 * i as f64)
+                })
+                .expect("valid speeds")
             })
             .collect();
         let refs: Vec<&cosim::scenario::Scenario> = runs.iter().collect();
         group.throughput(Throughput::Elements((n as u64) * base.steps()));
         group.bench_function(format!("ackermann_x{n}"), |b| {
-            b.iter(|| std::hint::black_box(cosim::simulate::simulate_batch(&refs)))
+            b.iter(|| std::hint::black_box(cosim::pipeline::simulate_batch(&refs)))
         });
     }
     group.finish();

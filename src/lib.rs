@@ -11,22 +11,25 @@
 //! measures them, feeds them into the paper's kinematic model and compares
 //! its prediction with the simulated path.
 //!
-//! Data flows one way: scenario → physics → trace → analysis → report.
-//! [`kinematics`] holds the paper's models and knows nothing of physics.
+//! Data flows one way: scenario → physics → trace → analysis → report, and
+//! [`pipeline`] wires one run (or a batch of runs) together above them.
+//! [`kinematics`] holds the paper's models and knows nothing of physics;
+//! [`physics`] knows nothing of the PER; [`report`] only formats what it is
+//! handed.
 
 #![warn(missing_docs)]
 
 pub mod analysis;
 pub mod cli;
+pub mod error;
+pub mod format;
 pub mod kinematics;
-pub mod paper;
 pub mod physics;
+pub mod pipeline;
 pub mod report;
 pub mod scenario;
-pub mod simulate;
 pub mod sweep;
+pub mod trace;
 pub mod validate;
 
-/// The one precision of cosim: trajectory errors of millimetres over
-/// hundreds of metres need f64.
-pub type Real = f64;
+pub use error::{Error, Result};

@@ -280,7 +280,7 @@ fn check_case(path: &Path, expect: Expect, what: &str) {
         Ok(s) => {
             assert_eq!(expect, Expect::Either, "mutation {what} was accepted");
             // A valid mutant must also step without a panic.
-            let mut sim = cosim::simulate::build(&s);
+            let mut sim = cosim::pipeline::build(&s);
             for _ in 0..50 {
                 if sim.step().is_err() {
                     break;

@@ -261,8 +261,8 @@ fn streamed_run_equals_in_memory_run() {
         .arg(a.path())
         .assert()
         .success();
-    let o = cosim::simulate::run_and_analyse(&s).unwrap();
-    cosim::report::run_report::write_run(b.path(), &s, &o.trace, &o.analysis, &o.summary).unwrap();
+    let o = cosim::pipeline::run_and_analyse(&s).unwrap();
+    cosim::pipeline::write_outcome(b.path(), &s, &o).unwrap();
     for f in ["trace.csv", "summary.csv"] {
         let x = std::fs::read(a.path().join("mine_turn").join(f)).unwrap();
         let y = std::fs::read(b.path().join("mine_turn").join(f)).unwrap();

@@ -3,7 +3,7 @@
 mod common;
 
 use common::scenario;
-use cosim::simulate::simulate;
+use cosim::pipeline::simulate;
 
 fn car(steering: &str, speed: &str, start: &str, duration_s: f64) -> String {
     format!(
@@ -111,7 +111,7 @@ fn pure_pursuit_follows_a_circle() {
     assert!(worst < 0.15, "off the circle by {worst} m");
 }
 
-fn assert_finite(trace: &cosim::simulate::Trace, what: &str) {
+fn assert_finite(trace: &cosim::trace::Trace, what: &str) {
     for (i, s) in trace.samples.iter().enumerate() {
         let k = s.kin;
         let all = [
@@ -166,11 +166,11 @@ fn reversing_backs_round_a_circle() {
         last.kin.alpha_rad
     );
     let a =
-        cosim::analysis::analyse(&s.vehicle.geometry, &trace.samples, 10.0, None, None).unwrap();
+        cosim::analysis::analyse(&s.vehicle().geometry, &trace.samples, 10.0, None, None).unwrap();
     assert!(
-        a.replay.final_error_m() < 1e-3 * a.distance_m,
+        a.paths.replay.final_error_m() < 1e-3 * a.distance_m,
         "replay {} m over {} m",
-        a.replay.final_error_m(),
+        a.paths.replay.final_error_m(),
         a.distance_m
     );
 }
@@ -193,7 +193,8 @@ fn zero_steering_drives_straight() {
         (last.kin.y_m / last.kin.x_m - 30f64.to_radians().tan()).abs() < 1e-9,
         "left its heading"
     );
-    let a = cosim::analysis::analyse(&s.vehicle.geometry, &trace.samples, 5.0, None, None).unwrap();
+    let a =
+        cosim::analysis::analyse(&s.vehicle().geometry, &trace.samples, 5.0, None, None).unwrap();
     assert!(a.steady.per_measured.is_none() && a.k.is_none());
 }
 
@@ -269,20 +270,23 @@ fn patch_edge_under_a_wheel() {
 /// tyre time constant so that it does not oscillate either.)
 #[test]
 fn divergence_is_caught() {
-    let mut s = scenario(&car(
+    // A start above the guard's speed bound (guard.max_speed_mps, lowered
+    // from its default 100 m/s): the first step trips it.
+    let s = scenario(&car(
         "AngleDeg(5.0)",
         "Constant(5.0)",
-        "(x_m: 0.0, y_m: 0.0)",
+        "(x_m: 0.0, y_m: 0.0, speed_mps: 15.0)",
         20.0,
-    ));
-    s.start.speed_mps = Some(150.0);
+    ))
+    .edited(|f| f.guard.max_speed_mps = 10.0)
+    .unwrap();
     let Err(partial) = simulate(&s) else {
         panic!("150 m/s must trip the guard")
     };
     let msg = partial.error.to_string();
     assert_eq!(
         msg,
-        "simulation diverged at step 0 (t = 0.0000 s): speed 150.0 m/s above the bound of 100 m/s"
+        "simulation diverged at step 0 (t = 0.0000 s): speed 15.0 m/s above the bound of 10 m/s (guard.max_speed_mps)"
     );
     assert_finite(&partial.trace, "partial");
 }
@@ -336,25 +340,28 @@ fn pure_pursuit_follows_a_polyline() {
 /// NaN or inf; no result folder is written.
 #[test]
 fn diverged_run_keeps_a_partial_trace_and_exits_1() {
-    // A target of 150 m/s with an unlimited drive: the car accelerates at the
-    // friction limit of its driven rear axle (≈ 3.5 m/s²) until the 100 m/s
-    // guard trips after ~27 s. The scenario check would refuse the target;
-    // it is bypassed on purpose.
-    let mut s = scenario(&car(
+    // A target of 28 m/s with an ample drive: the car accelerates at the
+    // friction limit of its driven rear axle (≈ 3.5 m/s²) until the guard,
+    // lowered to 25 m/s, trips after ~6 s.
+    let s = scenario(&car(
         "AngleDeg(0.0)",
-        "Constant(5.0)",
-        "(x_m: 0.0, y_m: 0.0)",
+        "Constant(28.0)",
+        "(x_m: 0.0, y_m: 0.0, speed_mps: 5.0)",
         40.0,
-    ));
-    s.driver.speed = cosim::physics::driver::SpeedSpec::Constant(150.0);
-    s.vehicle.max_drive_force_n = 1.0e6;
-    s.start.speed_mps = Some(5.0);
+    ))
+    .edited(|f| {
+        f.vehicle.max_drive_force_n = 1.0e6;
+        f.guard.max_speed_mps = 25.0;
+    })
+    .unwrap();
     let out = tempfile::tempdir().unwrap();
-    let err = cosim::report::run_report::run_streamed(out.path(), &s).expect_err("must diverge");
+    let err = anyhow::Error::new(
+        cosim::pipeline::run_to_folder(out.path(), &s).expect_err("must diverge"),
+    );
     let msg = format!("{err:#}");
     assert!(
         msg.contains("simulation diverged at step")
-            && msg.contains("m/s above the bound of 100 m/s"),
+            && msg.contains("m/s above the bound of 25 m/s"),
         "{msg}"
     );
     assert!(msg.contains("edge.partial-trace.csv"), "{msg}");
@@ -363,7 +370,7 @@ fn diverged_run_keeps_a_partial_trace_and_exits_1() {
     assert!(partial.starts_with("t_s,x_m,y_m,"));
     // One row per 10 ms up to the fault, the last below the bound.
     let rows = partial.lines().count() - 1;
-    assert!(rows > 2000, "{rows} rows kept");
+    assert!(rows > 500, "{rows} rows kept");
     assert!(!partial.contains("NaN") && !partial.contains("inf"));
     assert!(
         !out.path().join("edge").exists(),

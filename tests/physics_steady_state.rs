@@ -32,7 +32,7 @@
 mod common;
 
 use common::{linear_vehicle, scenario, steady};
-use cosim::simulate::simulate;
+use cosim::pipeline::simulate;
 
 const CAR_BODY: &str = "body: (mass_kg: 1500.0, yaw_inertia_kgm2: 2500.0, cg_from_axle_m: 1.43),";
 const M: f64 = 1500.0;

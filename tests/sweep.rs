@@ -126,31 +126,36 @@ fn a_wrong_field_path_is_bad_input() {
 #[test]
 fn batched_runs_equal_unbatched_runs() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
-    let mut scenarios: Vec<cosim::scenario::Scenario> = [
+    let scenarios: Vec<cosim::scenario::Scenario> = [
         "paper_turn_ackermann",
         "paper_turn_articulated",
         "paper_turn_explicit",
         "patch_crossing",
     ]
     .iter()
-    .map(|n| cosim::scenario::load(&dir.join(format!("{n}.ron"))).unwrap())
+    .enumerate()
+    .map(|(i, n)| {
+        // Different lengths, so that vehicles leave the world at different steps.
+        cosim::scenario::load(&dir.join(format!("{n}.ron")))
+            .unwrap()
+            .edited(|f| {
+                f.duration_s = 3.0 + i as f64;
+                f.substeps = 4;
+            })
+            .unwrap()
+    })
     .collect();
-    // Different lengths, so that vehicles leave the world at different steps.
-    for (i, s) in scenarios.iter_mut().enumerate() {
-        s.duration_s = 3.0 + i as f64;
-        s.substeps = 4;
-    }
     let refs: Vec<&cosim::scenario::Scenario> = scenarios.iter().collect();
-    let batched = cosim::simulate::simulate_batch(&refs);
+    let batched = cosim::pipeline::simulate_batch(&refs);
     for (s, b) in scenarios.iter().zip(batched) {
-        let alone = cosim::simulate::simulate(s).unwrap();
+        let alone = cosim::pipeline::simulate(s).unwrap();
         let b = b.unwrap();
-        assert_eq!(alone.samples.len(), b.samples.len(), "{}", s.name);
+        assert_eq!(alone.samples.len(), b.samples.len(), "{}", s.name());
         for (i, (x, y)) in alone.samples.iter().zip(&b.samples).enumerate() {
             assert!(
                 x == y,
                 "{}: sample {i} differs between batched and alone",
-                s.name
+                s.name()
             );
         }
     }
@@ -258,8 +263,8 @@ fn random_sampling_is_seeded_and_in_range() {
         geometries.insert(run.labels[2].clone());
         let s = cosim::scenario::parse(&a.scenario_text(run).unwrap())
             .unwrap_or_else(|e| panic!("run {}: {e:?}", run.index));
-        assert_eq!(s.terrain.default_mu, mu);
-        assert_eq!(s.vehicle.geometry.name(), run.labels[2]);
+        assert_eq!(s.terrain().default_mu, mu);
+        assert_eq!(s.vehicle().geometry.name(), run.labels[2]);
     }
     assert_eq!(geometries.len(), 2, "both variants drawn in 50 samples");
 }

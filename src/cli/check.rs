@@ -19,7 +19,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!(
             "{}: ok ({}, {} steps)",
             f.display(),
-            s.vehicle.geometry.name(),
+            s.vehicle().geometry.name(),
             s.steps()
         );
     }

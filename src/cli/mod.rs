@@ -60,6 +60,8 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
     let bad = err.chain().any(|e| {
         e.downcast_ref::<BadInput>().is_some()
             || e.downcast_ref::<crate::scenario::ScenarioError>().is_some()
+            || e.downcast_ref::<crate::Error>()
+                .is_some_and(crate::Error::is_bad_input)
     });
     if bad {
         2

@@ -5,9 +5,9 @@ use std::io::Write;
 use anyhow::Result;
 
 use super::BadInput;
+use crate::format::num;
 use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::{ideal_radius, per_k, steering_for_radius};
-use crate::report::num;
 
 /// Arguments of `cosim per`. Numeric flags take a value, a comma list, or a
 /// range `start:stop:step` (stop included).

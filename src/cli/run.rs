@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::report::run_report::{key_figures, run_streamed};
+use crate::pipeline::run_to_folder;
+use crate::report::run_folder::key_figures;
 use crate::scenario;
 
 /// Arguments of `cosim run`.
@@ -22,9 +23,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
     let s = scenario::load(&args.file)?;
     let (dir, summary) =
-        run_streamed(&args.out, &s).with_context(|| args.file.display().to_string())?;
+        run_to_folder(&args.out, &s).with_context(|| args.file.display().to_string())?;
     let seconds = t0.elapsed().as_secs_f64();
-    println!("{} → {}", s.name, dir.display());
+    println!("{} → {}", s.name(), dir.display());
     let figures = key_figures(&summary);
     let width = figures
         .iter()

@@ -84,6 +84,30 @@ impl Geometry {
         }
     }
 
+    /// Angle of the rear wheels relative to the rear body (rad) at steering
+    /// angle γ: −γ for ES (the rear axle of the double Ackermann), 0 for AS
+    /// and RS. The rear wheel direction of §3 is θ plus this angle; the front
+    /// wheel direction is θ + γ for every geometry (RS: θ₁ = θ + γ).
+    pub fn rear_wheel_angle_rad(&self, gamma_rad: f64) -> f64 {
+        match self {
+            Self::Explicit { .. } => -gamma_rad,
+            Self::Ackermann { .. } | Self::Articulated { .. } => 0.0,
+        }
+    }
+
+    /// The length ratio r = l₁/l₂ of eq. (8); 1 for AS and ES, where it is unused.
+    pub fn length_ratio(&self) -> f64 {
+        match *self {
+            Self::Articulated { l1_m, l2_m } => l1_m / l2_m,
+            Self::Ackermann { .. } | Self::Explicit { .. } => 1.0,
+        }
+    }
+
+    /// True for RS, whose front axle is on a second body.
+    pub fn is_articulated(&self) -> bool {
+        matches!(self, Self::Articulated { .. })
+    }
+
     /// The same kind of geometry with total length `length_m`, keeping the
     /// articulated length ratio.
     pub fn with_length(&self, length_m: f64) -> Result<Self> {

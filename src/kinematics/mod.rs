@@ -15,12 +15,13 @@
 pub mod geometry;
 pub mod integrate;
 pub mod model;
+pub mod paper;
 pub mod per;
 pub mod slip_process;
 
 pub use geometry::Geometry;
 pub use integrate::{dead_reckon, DeadReckoner, InputSample, SlipMode};
-pub use model::{ideal_rates, slip_rates, Pose, Rates, SlipInputs};
+pub use model::{ideal_rates, slip_rates, wrap_angle, Pose, Rates, SlipInputs};
 pub use per::{
     ideal_radius, per_general, per_k, slip_radius, small_angle_limit, steering_for_radius,
 };

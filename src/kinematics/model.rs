@@ -19,6 +19,16 @@
 
 use super::{nonzero, Geometry, Result};
 
+/// Wraps an angle to (−π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = a.rem_euclid(std::f64::consts::TAU);
+    if w > std::f64::consts::PI {
+        w - std::f64::consts::TAU
+    } else {
+        w
+    }
+}
+
 /// Planar pose of the rear-axle midpoint and heading of the rear body.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Pose {
@@ -134,6 +144,13 @@ pub fn ideal_rates(geometry: &Geometry, pose: &Pose, u: &SlipInputs) -> Result<R
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn wrap_angle_range() {
+        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!((wrap_angle(-0.1) + 0.1).abs() < 1e-15);
+        assert!((wrap_angle(std::f64::consts::TAU + 0.2) - 0.2).abs() < 1e-12);
+    }
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 

@@ -2,19 +2,18 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::kinematics::{steering_for_radius, Geometry};
+use crate::kinematics::{steering_for_radius, Geometry, KinematicsError};
 
-/// How the steering angle γ is commanded.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// How the steering angle γ is commanded (checked, in radians).
+#[derive(Debug, Clone, PartialEq)]
 pub enum SteeringSpec {
     /// The ideal γ of the paper's models for this radius (m; positive turns
     /// left, counter-clockwise): the paper's open-loop steady turn.
     Radius(f64),
-    /// A fixed γ (deg; positive left).
-    AngleDeg(f64),
-    /// γ (deg) at times (s), linear in between, held after the last point.
-    ProfileDeg(Vec<(f64, f64)>),
+    /// A fixed γ (rad; positive left).
+    Angle(f64),
+    /// γ (rad) at times (s), linear in between, held after the last point.
+    Profile(Vec<(f64, f64)>),
     /// Pure pursuit (Coulter 1992) of a path from the rear-axle midpoint:
     /// curvature κ = 2 sin η / L_d to the look-ahead point, γ from the
     /// geometry's ideal radius 1/κ.
@@ -211,16 +210,12 @@ pub enum SteeringCommand {
 }
 
 impl SteeringCommand {
-    /// Resolves a spec for `geometry`. Errors (as text) where the radius is unreachable.
-    pub fn new(spec: &SteeringSpec, geometry: &Geometry) -> Result<Self, String> {
+    /// Resolves a spec for `geometry`. Errors where the radius is unreachable.
+    pub fn new(spec: &SteeringSpec, geometry: &Geometry) -> Result<Self, KinematicsError> {
         Ok(match spec {
-            SteeringSpec::Radius(r) => {
-                Self::Fixed(steering_for_radius(geometry, *r).map_err(|e| e.to_string())?)
-            }
-            SteeringSpec::AngleDeg(g) => Self::Fixed(g.to_radians()),
-            SteeringSpec::ProfileDeg(p) => {
-                Self::Profile(p.iter().map(|&(t, g)| (t, g.to_radians())).collect())
-            }
+            SteeringSpec::Radius(r) => Self::Fixed(steering_for_radius(geometry, *r)?),
+            SteeringSpec::Angle(g) => Self::Fixed(*g),
+            SteeringSpec::Profile(p) => Self::Profile(p.clone()),
             SteeringSpec::PurePursuit { path, lookahead_m } => {
                 Self::Pursuit(PurePursuit::new(path, *lookahead_m))
             }

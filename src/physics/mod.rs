@@ -10,6 +10,7 @@ pub mod sensors;
 pub mod terrain;
 pub mod tyre;
 pub mod vehicle;
+pub mod wheel_force;
 pub mod world;
 
-pub use world::{Batch, Diverged, Sample, Simulation, StepSettings, WheelSample};
+pub use world::{Batch, Diverged, Guard, Simulation, StepSettings};

@@ -13,48 +13,8 @@
 
 use rapier2d_f64::prelude::*;
 
-use crate::kinematics::Geometry;
-
-/// Wraps an angle to (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    let w = a.rem_euclid(std::f64::consts::TAU);
-    if w > std::f64::consts::PI {
-        w - std::f64::consts::TAU
-    } else {
-        w
-    }
-}
-
-/// Kinematic readings of one vehicle at one instant.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Kinematics {
-    /// Rear-axle midpoint x (m).
-    pub x_m: f64,
-    /// Rear-axle midpoint y (m).
-    pub y_m: f64,
-    /// Rear-body heading θ (rad).
-    pub theta_rad: f64,
-    /// Front-body heading θ₁ (rad; = θ for AS and ES).
-    pub theta1_rad: f64,
-    /// Front-axle midpoint x (m).
-    pub front_x_m: f64,
-    /// Front-axle midpoint y (m).
-    pub front_y_m: f64,
-    /// V, speed of the rear-axle midpoint (m/s).
-    pub v_mps: f64,
-    /// Rear-axle-midpoint velocity along the rear wheel direction (m/s; negative reversing).
-    pub v_along_mps: f64,
-    /// γ (rad).
-    pub gamma_rad: f64,
-    /// γ̇ (rad/s).
-    pub gamma_rate_radps: f64,
-    /// α (rad).
-    pub alpha_rad: f64,
-    /// β (rad).
-    pub beta_rad: f64,
-    /// θ̇ (rad/s).
-    pub yaw_rate_radps: f64,
-}
+use crate::kinematics::{wrap_angle, Geometry};
+use crate::trace::Kinematics;
 
 /// Reads the kinematics from the bodies. `gamma_rad`/`gamma_rate_radps` are
 /// the steering actuator's state, used for AS and ES.
@@ -67,26 +27,24 @@ pub fn read_kinematics(
 ) -> Kinematics {
     let p_r = rear.translation();
     let theta = rear.rotation().angle();
-    let (p_f, theta1) = match geometry {
-        Geometry::Articulated { .. } => (front.translation(), front.rotation().angle()),
-        _ => (
+    let articulated = geometry.is_articulated();
+    let (p_f, theta1) = if articulated {
+        (front.translation(), front.rotation().angle())
+    } else {
+        (
             *rear.position() * Vector::new(geometry.length_m(), 0.0),
             theta,
-        ),
+        )
     };
     let v_r = rear.velocity_at_point(p_r);
     let v_f = front.velocity_at_point(p_f);
-    let (gamma, gamma_rate) = match geometry {
-        Geometry::Articulated { .. } => {
-            (wrap_angle(theta1 - theta), front.angvel() - rear.angvel())
-        }
-        _ => (gamma_rad, gamma_rate_radps),
+    let (gamma, gamma_rate) = if articulated {
+        (wrap_angle(theta1 - theta), front.angvel() - rear.angvel())
+    } else {
+        (gamma_rad, gamma_rate_radps)
     };
-    let (rear_dir, front_dir) = match geometry {
-        Geometry::Ackermann { .. } => (theta, theta + gamma),
-        Geometry::Articulated { .. } => (theta, theta1),
-        Geometry::Explicit { .. } => (theta - gamma, theta + gamma),
-    };
+    let rear_dir = theta + geometry.rear_wheel_angle_rad(gamma);
+    let front_dir = theta + gamma;
     // A velocity below 1 nm/s has no direction: report zero slip there.
     let slip = |dir: f64, v: Vector| {
         if v.length() < 1e-9 {
@@ -110,17 +68,5 @@ pub fn read_kinematics(
         alpha_rad: slip(rear_dir, v_r),
         beta_rad: slip(front_dir, v_f),
         yaw_rate_radps: rear.angvel(),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wrap_angle_range() {
-        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-        assert!((wrap_angle(-0.1) + 0.1).abs() < 1e-15);
-        assert!((wrap_angle(std::f64::consts::TAU + 0.2) - 0.2).abs() < 1e-12);
     }
 }

@@ -32,25 +32,45 @@ pub enum PatchShape {
     },
 }
 
-/// A named patch of ground with its own friction coefficient.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// A named patch of ground with its own friction coefficient (checked).
+#[derive(Debug, Clone, PartialEq)]
 pub struct PatchSpec {
     /// Name, shown in traces and plots (for example "wet concrete").
     pub name: String,
     /// Friction coefficient μ (dimensionless), in (0, 2].
     pub mu: f64,
     /// Patch origin in the world (m).
-    #[serde(default)]
     pub x_m: f64,
     /// Patch origin in the world (m).
-    #[serde(default)]
     pub y_m: f64,
-    /// Rotation of the patch about its origin (deg), default 0.
-    #[serde(default)]
-    pub angle_deg: f64,
+    /// Rotation of the patch about its origin (rad).
+    pub angle_rad: f64,
     /// Outline.
     pub shape: PatchShape,
+}
+
+impl PatchSpec {
+    /// World outline of the patch (m), circles as 72-gons.
+    pub fn outline(&self) -> Vec<(f64, f64)> {
+        let local: Vec<(f64, f64)> = match &self.shape {
+            PatchShape::Rectangle { width_m, height_m } => {
+                let (w, h) = (width_m / 2.0, height_m / 2.0);
+                vec![(-w, -h), (w, -h), (w, h), (-w, h)]
+            }
+            PatchShape::Circle { radius_m } => (0..72)
+                .map(|i| {
+                    let a = i as f64 * std::f64::consts::TAU / 72.0;
+                    (radius_m * a.cos(), radius_m * a.sin())
+                })
+                .collect(),
+            PatchShape::Polygon { points } => points.clone(),
+        };
+        let (s, c) = self.angle_rad.sin_cos();
+        local
+            .into_iter()
+            .map(|(x, y)| (self.x_m + c * x - s * y, self.y_m + s * x + c * y))
+            .collect()
+    }
 }
 
 enum Shape {
@@ -69,15 +89,17 @@ struct Patch {
 pub struct Terrain {
     default_mu: f64,
     patches: Vec<Patch>,
-    names: Vec<String>,
 }
 
 /// Why a patch cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PatchError {
     /// Fewer than three distinct vertices, or a polygon that is not convex.
-    #[error("polygon must be convex with at least 3 non-collinear vertices")]
-    NotConvex,
+    #[error("patch {patch}: polygon must be convex with at least 3 non-collinear vertices")]
+    NotConvex {
+        /// Index of the patch in the list.
+        patch: usize,
+    },
 }
 
 /// Which surface a point lies on.
@@ -91,7 +113,7 @@ pub struct Surface {
 
 impl Terrain {
     /// Builds the terrain; `specs` are assumed range-checked (μ > 0, sizes > 0).
-    pub fn new(default_mu: f64, specs: &[PatchSpec]) -> Result<Self, (usize, PatchError)> {
+    pub fn new(default_mu: f64, specs: &[PatchSpec]) -> Result<Self, PatchError> {
         let mut patches = Vec::with_capacity(specs.len());
         for (i, spec) in specs.iter().enumerate() {
             let shape = match &spec.shape {
@@ -101,16 +123,17 @@ impl Terrain {
                 PatchShape::Circle { radius_m } => Shape::Ball(Ball::new(*radius_m)),
                 PatchShape::Polygon { points } => {
                     if !is_convex(points) {
-                        return Err((i, PatchError::NotConvex));
+                        return Err(PatchError::NotConvex { patch: i });
                     }
                     let pts: Vec<Vector> = points.iter().map(|&(x, y)| Vector::new(x, y)).collect();
                     Shape::Polygon(
-                        ConvexPolygon::from_convex_hull(&pts).ok_or((i, PatchError::NotConvex))?,
+                        ConvexPolygon::from_convex_hull(&pts)
+                            .ok_or(PatchError::NotConvex { patch: i })?,
                     )
                 }
             };
             patches.push(Patch {
-                pose: Pose::new(Vector::new(spec.x_m, spec.y_m), spec.angle_deg.to_radians()),
+                pose: Pose::new(Vector::new(spec.x_m, spec.y_m), spec.angle_rad),
                 shape,
                 mu: spec.mu,
             });
@@ -118,7 +141,6 @@ impl Terrain {
         Ok(Self {
             default_mu,
             patches,
-            names: specs.iter().map(|s| s.name.clone()).collect(),
         })
     }
 
@@ -143,24 +165,6 @@ impl Terrain {
             mu: self.default_mu,
             patch: None,
         }
-    }
-
-    /// Friction coefficient under world point (x, y) in m.
-    pub fn friction_at(&self, x_m: f64, y_m: f64) -> f64 {
-        self.surface_at(x_m, y_m).mu
-    }
-
-    /// Name of a surface ("ground" for the default).
-    pub fn surface_name(&self, surface: &Surface) -> &str {
-        surface.patch.map_or("ground", |i| &self.names[i])
-    }
-
-    /// The highest μ anywhere on this terrain.
-    pub fn max_mu(&self) -> f64 {
-        self.patches
-            .iter()
-            .map(|p| p.mu)
-            .fold(self.default_mu, f64::max)
     }
 }
 
@@ -197,7 +201,7 @@ mod tests {
             mu,
             x_m: x,
             y_m: 0.0,
-            angle_deg: 0.0,
+            angle_rad: 0.0,
             shape,
         }
     }
@@ -220,12 +224,12 @@ mod tests {
             ],
         )
         .unwrap();
-        assert_eq!(t.friction_at(-4.0, 0.0), 0.4);
-        assert_eq!(t.friction_at(4.5, 0.0), 0.2); // in both: mud is listed last
-        assert_eq!(t.friction_at(6.5, 0.0), 0.2); // mud outside the gravel
-        assert_eq!(t.friction_at(20.0, 0.0), 0.8);
-        assert_eq!(t.friction_at(-5.0, 0.0), 0.4); // exactly on the gravel edge
-        assert_eq!(t.surface_name(&t.surface_at(20.0, 0.0)), "ground");
+        assert_eq!(t.surface_at(-4.0, 0.0).mu, 0.4);
+        assert_eq!(t.surface_at(4.5, 0.0).mu, 0.2); // in both: mud is listed last
+        assert_eq!(t.surface_at(6.5, 0.0).mu, 0.2); // mud outside the gravel
+        assert_eq!(t.surface_at(20.0, 0.0).mu, 0.8);
+        assert_eq!(t.surface_at(-5.0, 0.0).mu, 0.4); // exactly on the gravel edge
+        assert_eq!(t.surface_at(20.0, 0.0).patch, None);
     }
 
     #[test]
@@ -234,10 +238,10 @@ mod tests {
             points: vec![(0.0, 0.0), (2.0, 0.0), (0.0, 2.0)],
         };
         let mut p = patch("wet", 0.5, 0.0, tri);
-        p.angle_deg = 90.0; // the triangle now spans x ∈ [−2, 0], y ∈ [0, 2]
+        p.angle_rad = 90f64.to_radians(); // the triangle now spans x ∈ [−2, 0], y ∈ [0, 2]
         let t = Terrain::new(0.9, &[p]).unwrap();
-        assert_eq!(t.friction_at(-0.5, 0.5), 0.5);
-        assert_eq!(t.friction_at(0.5, 0.5), 0.9);
+        assert_eq!(t.surface_at(-0.5, 0.5).mu, 0.5);
+        assert_eq!(t.surface_at(0.5, 0.5).mu, 0.9);
     }
 
     #[test]

@@ -65,65 +65,52 @@ impl Default for ArticulationSpec {
     }
 }
 
-/// Everything physical about a vehicle, in SI units.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// The rigid bodies of a vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bodies {
+    /// AS and ES: one body carrying both axles.
+    Rigid(BodySpec),
+    /// RS: the front frame (front axle) and the rear frame (rear axle),
+    /// joined at the hinge by the articulation actuator.
+    Articulated {
+        /// Front frame.
+        front: BodySpec,
+        /// Rear frame.
+        rear: BodySpec,
+        /// The hinge's actuator.
+        articulation: ArticulationSpec,
+    },
+}
+
+/// Everything physical about a vehicle, checked, in SI units and radians.
+#[derive(Debug, Clone, PartialEq)]
 pub struct VehicleSpec {
     /// Steering geometry and lengths (m).
     pub geometry: Geometry,
     /// Track width, between left and right wheel centres (m).
     pub track_m: f64,
-    /// The one body of AS and ES.
-    #[serde(default)]
-    pub body: Option<BodySpec>,
-    /// RS front frame (carries the front axle).
-    #[serde(default)]
-    pub front_frame: Option<BodySpec>,
-    /// RS rear frame (carries the rear axle).
-    #[serde(default)]
-    pub rear_frame: Option<BodySpec>,
-    /// CG height for load transfer (m); 0, the default, gives static loads only.
-    #[serde(default)]
+    /// The bodies: one for AS and ES, two frames for RS.
+    pub bodies: Bodies,
+    /// CG height for load transfer (m); 0 gives static loads only.
     pub cg_height_m: f64,
     /// Tyre model of each front wheel.
     pub front_tyre: TyreModel,
     /// Tyre model of each rear wheel.
     pub rear_tyre: TyreModel,
-    /// Driven axles, default rear.
-    #[serde(default = "default_drive")]
+    /// Driven axles.
     pub drive: Drive,
     /// Drive-force limit of the whole vehicle (N).
     pub max_drive_force_n: f64,
-    /// Steering lock: the largest |γ| (deg), default 40.
-    #[serde(default = "default_lock")]
-    pub max_steering_deg: f64,
-    /// Steering rate limit (deg/s), default 30.
-    #[serde(default = "default_rate")]
-    pub steering_rate_degps: f64,
-    /// RS articulation actuator.
-    #[serde(default)]
-    pub articulation: ArticulationSpec,
-    /// Speed below which the slip-angle denominator is held (m/s), default 0.5:
+    /// Steering lock: the largest |γ| (rad).
+    pub max_steering_rad: f64,
+    /// Steering rate limit (rad/s).
+    pub steering_rate_radps: f64,
+    /// Speed below which the slip-angle denominator is held (m/s):
     /// s = atan(v_lat / max(|v_long|, v_min)). At standstill the tyre acts as a
     /// lateral damper of C_α / v_min instead of dividing by zero.
-    #[serde(default = "default_vmin")]
     pub min_slip_speed_mps: f64,
-    /// Rolling-resistance coefficient (F = c_rr·F_z against the rolling direction), default 0.
-    #[serde(default)]
+    /// Rolling-resistance coefficient (F = c_rr·F_z against the rolling direction).
     pub rolling_resistance: f64,
-}
-
-fn default_drive() -> Drive {
-    Drive::Rear
-}
-fn default_lock() -> f64 {
-    40.0
-}
-fn default_rate() -> f64 {
-    30.0
-}
-fn default_vmin() -> f64 {
-    0.5
 }
 
 /// Front or rear axle.
@@ -157,10 +144,9 @@ pub struct Wheel {
 impl VehicleSpec {
     /// Total mass (kg).
     pub fn mass_kg(&self) -> f64 {
-        match (&self.body, &self.front_frame, &self.rear_frame) {
-            (Some(b), _, _) => b.mass_kg,
-            (None, Some(f), Some(r)) => f.mass_kg + r.mass_kg,
-            _ => f64::NAN,
+        match &self.bodies {
+            Bodies::Rigid(b) => b.mass_kg,
+            Bodies::Articulated { front, rear, .. } => front.mass_kg + rear.mass_kg,
         }
     }
 
@@ -169,13 +155,14 @@ impl VehicleSpec {
     /// between the frames, so the axle loads follow from the combined CG.
     pub fn cg_ahead_of_rear_axle_m(&self) -> f64 {
         let l = self.geometry.length_m();
-        match (&self.body, &self.front_frame, &self.rear_frame) {
-            (Some(b), _, _) => b.cg_from_axle_m,
-            (None, Some(f), Some(r)) => {
+        match &self.bodies {
+            Bodies::Rigid(b) => b.cg_from_axle_m,
+            Bodies::Articulated {
+                front: f, rear: r, ..
+            } => {
                 (r.mass_kg * r.cg_from_axle_m + f.mass_kg * (l - f.cg_from_axle_m))
                     / (f.mass_kg + r.mass_kg)
             }
-            _ => f64::NAN,
         }
     }
 
@@ -193,9 +180,11 @@ impl VehicleSpec {
     pub fn wheels(&self) -> [Wheel; 4] {
         let (front_n, rear_n) = self.static_axle_loads_n();
         let half = self.track_m / 2.0;
-        let front_x = match self.geometry {
-            Geometry::Articulated { .. } => 0.0,
-            _ => self.geometry.length_m(),
+        // RS: the front wheels sit on the front frame, whose origin is the front axle.
+        let front_x = if self.geometry.is_articulated() {
+            0.0
+        } else {
+            self.geometry.length_m()
         };
         let driven = |axle| {
             matches!(
@@ -296,10 +285,7 @@ impl VehicleSpec {
         let g = init.gamma_rad;
         let p_r = Vector::new(init.x_m, init.y_m);
         // Direction of the rear-axle-midpoint velocity in the ideal motion.
-        let rear_vel_dir = match self.geometry {
-            Geometry::Explicit { .. } => init.theta_rad - g,
-            _ => init.theta_rad,
-        };
+        let rear_vel_dir = init.theta_rad + self.geometry.rear_wheel_angle_rad(g);
         let v_dir = Vector::new(rear_vel_dir.cos(), rear_vel_dir.sin());
         // Ideal yaw rate ω = V / R_ideal (0 when straight).
         let omega = crate::kinematics::ideal_radius(&self.geometry, g)
@@ -324,9 +310,8 @@ impl VehicleSpec {
                 .can_sleep(false)
                 .build()
         };
-        match self.geometry {
-            Geometry::Ackermann { .. } | Geometry::Explicit { .. } => {
-                let b = self.body.expect("validated: AS/ES have a body");
+        match (self.geometry, self.bodies) {
+            (_, Bodies::Rigid(b)) => {
                 let h = bodies.insert(make(
                     &b,
                     p_r,
@@ -339,11 +324,14 @@ impl VehicleSpec {
                     joint: None,
                 }
             }
-            Geometry::Articulated { l1_m, l2_m } => {
-                let (f, r) = (
-                    self.front_frame.expect("validated: RS has a front frame"),
-                    self.rear_frame.expect("validated: RS has a rear frame"),
-                );
+            (
+                Geometry::Articulated { l1_m, l2_m },
+                Bodies::Articulated {
+                    front: f,
+                    rear: r,
+                    articulation: a,
+                },
+            ) => {
                 let theta1 = init.theta_rad + g;
                 let hinge = p_r + rotate(init.theta_rad, Vector::new(l2_m, 0.0));
                 let p_f = hinge + rotate(theta1, Vector::new(l1_m, 0.0));
@@ -355,8 +343,7 @@ impl VehicleSpec {
                 ));
                 let front =
                     bodies.insert(make(&f, p_f, theta1, Vector::new(-f.cg_from_axle_m, 0.0)));
-                let a = self.articulation;
-                let lock = self.max_steering_deg.to_radians();
+                let lock = self.max_steering_rad;
                 let joint = RevoluteJointBuilder::new()
                     .local_anchor1(Vector::new(l2_m, 0.0))
                     .local_anchor2(Vector::new(-l1_m, 0.0))
@@ -371,6 +358,11 @@ impl VehicleSpec {
                     front,
                     joint: Some(j),
                 }
+            }
+            (_, Bodies::Articulated { .. }) => {
+                unreachable!(
+                    "the scenario check pairs two frames with the articulated geometry only"
+                )
             }
         }
     }

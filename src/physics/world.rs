@@ -8,47 +8,11 @@
 use rapier2d_f64::prelude::*;
 
 use super::driver::{interpolate, SpeedController, SpeedSpec, SteeringCommand};
-use super::sensors::{read_kinematics, Kinematics};
+use super::sensors::read_kinematics;
 use super::terrain::Terrain;
-use super::tyre::friction_ellipse;
-use super::vehicle::{Axle, InitialState, VehicleBodies, VehicleSpec, Wheel};
-use crate::kinematics::Geometry;
-
-/// What one wheel did over one step.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct WheelSample {
-    /// Wheel slip angle, paper convention: wheel direction − contact-point velocity direction (rad).
-    pub slip_rad: f64,
-    /// Normal load (N).
-    pub fz_n: f64,
-    /// μ under the contact point.
-    pub mu: f64,
-    /// Index of the patch under the wheel (`None`: default ground).
-    pub patch: Option<usize>,
-    /// Lateral force in the wheel frame, positive to the wheel's left (N).
-    pub fy_n: f64,
-    /// Longitudinal force in the wheel frame (N).
-    pub fx_n: f64,
-    /// Steer angle of the wheel relative to its body (rad).
-    pub steer_rad: f64,
-}
-
-/// The state at time `t_s` and the forces applied over the step that follows.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Sample {
-    /// Time (s).
-    pub t_s: f64,
-    /// The paper's kinematic quantities.
-    pub kin: Kinematics,
-    /// Lateral acceleration of the vehicle's CG, normal to its velocity, positive left (m/s²).
-    pub lat_accel_mps2: f64,
-    /// Commanded drive force of the whole vehicle (N).
-    pub drive_force_n: f64,
-    /// Target speed (m/s).
-    pub target_speed_mps: f64,
-    /// fl, fr, rl, rr.
-    pub wheels: [WheelSample; 4],
-}
+use super::vehicle::{Axle, Bodies, InitialState, VehicleBodies, VehicleSpec, Wheel};
+use super::wheel_force::{wheel_force, LoadLevers, LoadTransfer, WheelInputs};
+use crate::trace::{Kinematics, Sample, WheelSample};
 
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -62,10 +26,26 @@ pub struct Diverged {
     pub cause: String,
 }
 
-/// Bounds past which a run is declared diverged: no vehicle cosim models
-/// drives at 100 m/s or yaws at 20 rad/s.
-const MAX_SPEED_MPS: f64 = 100.0;
-const MAX_YAW_RATE_RADPS: f64 = 20.0;
+/// Bounds past which a run is declared diverged and stopped.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Guard {
+    /// Largest speed of the rear-axle midpoint (m/s), default 100: no
+    /// vehicle cosim models drives that fast.
+    pub max_speed_mps: f64,
+    /// Largest yaw rate (rad/s), default 20: no vehicle cosim models yaws
+    /// that fast without having spun out.
+    pub max_yaw_rate_radps: f64,
+}
+
+impl Default for Guard {
+    fn default() -> Self {
+        Self {
+            max_speed_mps: 100.0,
+            max_yaw_rate_radps: 20.0,
+        }
+    }
+}
 
 /// Integration settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,14 +71,13 @@ pub struct Vehicle {
     /// Steering actuator angle (rad) and rate (rad/s).
     gamma_rad: f64,
     gamma_rate_radps: f64,
-    /// Lateral force per axle (front, rear) and total longitudinal force of
-    /// the previous step, in the carrying body's frame, for the load transfer.
-    prev_axle_fy_n: [f64; 2],
-    prev_fx_n: [f64; 2],
+    /// The previous step's forces, for the load transfer.
+    transfer: LoadTransfer,
     /// Wheel steer angles (rad) for `steer_gamma_rad`, with their cos and sin.
     steer_gamma_rad: f64,
     steer_rad: [f64; 4],
     steer_cs: [(f64, f64); 4],
+    guard: Guard,
     t_s: f64,
     step: u64,
     dt_s: f64,
@@ -116,6 +95,8 @@ pub struct VehicleSetup {
     pub speed: SpeedSpec,
     /// Its initial state.
     pub init: InitialState,
+    /// When to declare the run diverged.
+    pub guard: Guard,
 }
 
 /// A rapier world for a top-down plane.
@@ -136,6 +117,7 @@ impl Vehicle {
             steering,
             speed,
             init,
+            guard,
         } = setup;
         let bodies = spec.spawn(&init, &mut world.bodies, &mut world.impulse_joints);
         // rapier merges the additional mass properties only at the first step;
@@ -154,11 +136,11 @@ impl Vehicle {
             controller: SpeedController::default(),
             gamma_rad: init.gamma_rad,
             gamma_rate_radps: 0.0,
-            prev_axle_fy_n: [0.0; 2],
-            prev_fx_n: [0.0; 2],
+            transfer: LoadTransfer::default(),
             steer_gamma_rad: f64::NAN,
             steer_rad: [0.0; 4],
             steer_cs: [(1.0, 0.0); 4],
+            guard,
             t_s: 0.0,
             step: 0,
             dt_s,
@@ -210,18 +192,21 @@ impl Vehicle {
         };
         self.check(p_r, rot_r, v_r, yaw)?;
         let kin = record.then(|| self.kinematics(bodies));
-        // Rear wheel direction: θ, or θ − γ for ES.
-        let rear_dir = match geometry {
-            Geometry::Explicit { .. } => {
-                let (s, c) = self.gamma_rad.sin_cos();
-                Vector::new(rot_r.re * c + rot_r.im * s, rot_r.im * c - rot_r.re * s)
-            }
-            _ => Vector::new(rot_r.re, rot_r.im),
+        // Rear wheel direction: θ plus the rear wheel angle (−γ for ES).
+        let rear_dir = {
+            let (s, c) = geometry.rear_wheel_angle_rad(self.gamma_rad).sin_cos();
+            Vector::new(rot_r.re * c - rot_r.im * s, rot_r.im * c + rot_r.re * s)
         };
-        let v_along = v_r.dot(rear_dir);
+        // V of the paper: the speed of the rear-axle midpoint, negative when
+        // it moves against the rear wheels (reversing).
+        let speed = if v_r.dot(rear_dir) < 0.0 {
+            -v_r.length()
+        } else {
+            v_r.length()
+        };
 
         // Driver: steering command through the actuator's rate limit and lock.
-        let lock = self.spec.max_steering_deg.to_radians();
+        let lock = self.spec.max_steering_rad;
         let path_heading = if matches!(self.steering, SteeringCommand::Pursuit(_)) {
             rear_dir.y.atan2(rear_dir.x)
         } else {
@@ -230,14 +215,19 @@ impl Vehicle {
         let command =
             self.steering
                 .gamma_rad(&geometry, self.t_s, p_r.x, p_r.y, path_heading, lock);
-        let max_delta = self.spec.steering_rate_degps.to_radians() * self.dt_s;
+        let max_delta = self.spec.steering_rate_radps * self.dt_s;
         let delta = (command - self.gamma_rad).clamp(-max_delta, max_delta);
         self.gamma_rate_radps = delta / self.dt_s;
         // The actuator reaches the new angle over this step; the step sees its mean.
         let gamma_step = self.gamma_rad + delta / 2.0;
         self.gamma_rad += delta;
-        if let Some(j) = self.bodies.joint {
-            let a = self.spec.articulation;
+        if let (
+            Some(j),
+            Bodies::Articulated {
+                articulation: a, ..
+            },
+        ) = (self.bodies.joint, self.spec.bodies)
+        {
             if let Some(joint) = joints.get_mut(j, true) {
                 joint.data.set_motor_position(
                     JointAxis::AngX,
@@ -252,7 +242,7 @@ impl Vehicle {
         let target = self.target_speed();
         let drive = self.controller.force_n(
             target,
-            v_along,
+            speed,
             self.mass_kg,
             self.spec.max_drive_force_n,
             self.dt_s,
@@ -266,12 +256,13 @@ impl Vehicle {
             self.steer_rad = self.spec.steer_angles_rad(gamma_step);
             self.steer_cs = self.steer_rad.map(|d| (d.cos(), d.sin()));
         }
-        let h = self.spec.cg_height_m;
-        let (track, length) = (self.spec.track_m, geometry.length_m());
-        let vmin = self.spec.min_slip_speed_mps;
+        let levers = LoadLevers {
+            cg_height_m: self.spec.cg_height_m,
+            track_m: self.spec.track_m,
+            length_m: geometry.length_m(),
+        };
         let mut wheels = [WheelSample::default(); 4];
-        let mut axle_fy = [0.0; 2];
-        let mut axle_fx = [0.0; 2];
+        let mut transfer = LoadTransfer::default();
         let mut total_force = Vector::ZERO;
         for handle in [self.bodies.rear, self.bodies.front] {
             let rb = &mut bodies[handle];
@@ -283,54 +274,31 @@ impl Vehicle {
                 Axle::Front => self.bodies.front,
                 Axle::Rear => self.bodies.rear,
             };
-            let ai = match w.axle {
-                Axle::Front => 0,
-                Axle::Rear => 1,
-            };
             let rb = &bodies[handle];
             let rot = *rb.rotation();
             let p = *rb.position() * w.local;
-            let v = rb.velocity_at_point(p);
             // Wheel heading = body rotation ∘ steer angle.
             let (cd, sd) = self.steer_cs[i];
-            let e = Vector::new(rot.re * cd - rot.im * sd, rot.im * cd + rot.re * sd);
-            let n = Vector::new(-e.y, e.x);
-            let (v_long, v_lat) = (v.dot(e), v.dot(n));
-            let slip = v_lat.atan2(v_long.abs().max(vmin));
             let surface = self.terrain.surface_at(p.x, p.y);
-            // Load transfer from the previous step's forces: lateral per axle
-            // (roll centre at the ground, ΔF_z = F_y h / t), longitudinal
-            // between the axles (ΔF_z = F_x h / L).
-            let lateral = -w.side * self.prev_axle_fy_n[ai] * h / track;
-            let fx_total = self.prev_fx_n[0] + self.prev_fx_n[1];
-            let longitudinal = match w.axle {
-                Axle::Front => -fx_total * h / length / 2.0,
-                Axle::Rear => fx_total * h / length / 2.0,
-            };
-            let fz = (w.fz_static_n + lateral + longitudinal).max(0.0);
-            let fy = w.tyre.lateral_force_n(slip, fz, surface.mu);
-            let rolling = -self.spec.rolling_resistance * fz * (v_long / vmin).clamp(-1.0, 1.0);
-            let fx = if w.driven { drive / n_driven } else { 0.0 } + rolling;
-            let (fx, fy) = friction_ellipse(fx, fy, surface.mu, fz);
-            let f = e * fx + n * fy;
-            total_force += f;
-            // In the carrying body's frame, for next step's load transfer.
-            let (bs, bc) = (rot.im, rot.re);
-            axle_fy[ai] += -bs * f.x + bc * f.y;
-            axle_fx[ai] += bc * f.x + bs * f.y;
-            wheels[i] = WheelSample {
-                slip_rad: -slip,
-                fz_n: fz,
-                mu: surface.mu,
-                patch: surface.patch,
-                fy_n: fy,
-                fx_n: fx,
-                steer_rad: self.steer_rad[i],
-            };
-            bodies[handle].add_force_at_point(f, p, true);
+            let fz = self.transfer.normal_load_n(w, &levers);
+            let f = wheel_force(
+                w,
+                &WheelInputs {
+                    heading: Vector::new(rot.re * cd - rot.im * sd, rot.im * cd + rot.re * sd),
+                    velocity_mps: rb.velocity_at_point(p),
+                    fz_n: fz,
+                    mu: surface.mu,
+                    drive_n: if w.driven { drive / n_driven } else { 0.0 },
+                    min_slip_speed_mps: self.spec.min_slip_speed_mps,
+                    rolling_resistance: self.spec.rolling_resistance,
+                },
+            );
+            total_force += f.force_n;
+            transfer.add(w.axle, rot, f.force_n);
+            wheels[i] = f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
+            bodies[handle].add_force_at_point(f.force_n, p, true);
         }
-        self.prev_axle_fy_n = axle_fy;
-        self.prev_fx_n = axle_fx;
+        self.transfer = transfer;
 
         Ok(kin.map(|kin| Sample {
             t_s: self.t_s,
@@ -390,14 +358,17 @@ impl Vehicle {
             return Err(fail("non-finite state".into()));
         }
         let speed = v.length();
-        if speed > MAX_SPEED_MPS {
+        let g = self.guard;
+        if speed > g.max_speed_mps {
             return Err(fail(format!(
-                "speed {speed:.1} m/s above the bound of {MAX_SPEED_MPS} m/s"
+                "speed {speed:.1} m/s above the bound of {} m/s (guard.max_speed_mps)",
+                g.max_speed_mps
             )));
         }
-        if yaw_radps.abs() > MAX_YAW_RATE_RADPS {
+        if yaw_radps.abs() > g.max_yaw_rate_radps {
             return Err(fail(format!(
-                "yaw rate {yaw_radps:.1} rad/s above the bound of {MAX_YAW_RATE_RADPS} rad/s"
+                "yaw rate {yaw_radps:.1} rad/s above the bound of {} rad/s (guard.max_yaw_rate_radps)",
+                g.max_yaw_rate_radps
             )));
         }
         Ok(())

@@ -4,7 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use crate::error::IoContext;
+use crate::{Error, Result};
 
 /// A result folder being written.
 pub struct StagedDir {
@@ -16,19 +17,18 @@ impl StagedDir {
     /// Starts writing `parent/name`. `name` must be a single path component
     /// (scenario names are checked for that), so nothing lands outside `parent`.
     pub fn new(parent: &Path, name: &str) -> Result<Self> {
-        anyhow::ensure!(
-            !name.is_empty() && !name.contains(['/', '\\']) && name != "." && name != "..",
-            "output name {name:?} is not a single folder name"
-        );
-        std::fs::create_dir_all(parent)
-            .with_context(|| format!("creating {}", parent.display()))?;
+        if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
+            return Err(Error::BadInput(format!(
+                "output name {name:?} is not a single folder name"
+            )));
+        }
+        std::fs::create_dir_all(parent).at(parent)?;
         remove_stale(parent, name);
         let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).ok();
         }
-        std::fs::create_dir_all(&staging)
-            .with_context(|| format!("creating {}", staging.display()))?;
+        std::fs::create_dir_all(&staging).at(&staging)?;
         Ok(Self {
             staging,
             target: parent.join(name),
@@ -58,14 +58,13 @@ impl StagedDir {
         ));
         let had_old = self.target.exists();
         if had_old {
-            std::fs::rename(&self.target, &old)
-                .with_context(|| format!("moving aside {}", self.target.display()))?;
+            std::fs::rename(&self.target, &old).at(&self.target)?;
         }
         if let Err(e) = std::fs::rename(&self.staging, &self.target) {
             if had_old {
                 std::fs::rename(&old, &self.target).ok();
             }
-            return Err(e).with_context(|| format!("renaming into {}", self.target.display()));
+            return Err(Error::io(&self.target, e));
         }
         if had_old {
             std::fs::remove_dir_all(&old).ok();
@@ -110,7 +109,7 @@ fn remove_stale(parent: &Path, name: &str) {
 pub fn write_file_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     if let Some(dir) = path.parent() {
         if !dir.as_os_str().is_empty() {
-            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            std::fs::create_dir_all(dir).at(dir)?;
         }
     }
     let tmp = path.with_file_name(format!(
@@ -118,8 +117,8 @@ pub fn write_file_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         path.file_name().and_then(|n| n.to_str()).unwrap_or("file"),
         std::process::id()
     ));
-    std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming into {}", path.display()))
+    std::fs::write(&tmp, contents).at(&tmp)?;
+    std::fs::rename(&tmp, path).at(path)
 }
 
 #[cfg(test)]

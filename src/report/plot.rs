@@ -1,6 +1,13 @@
 //! SVG line charts (plotters) for reports.
 
-use anyhow::{anyhow, Result};
+use crate::Result;
+
+/// A plotters failure as the library's error.
+macro_rules! anyhow {
+    ($($t:tt)*) => {
+        crate::Error::Plot(format!($($t)*))
+    };
+}
 use plotters::prelude::*;
 
 /// A named line.

@@ -211,10 +211,15 @@ impl FieldPositions {
     }
 }
 
+/// A field path that cannot be set in a scenario text.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct FieldError(pub String);
+
 /// Sets the value of the field at `path` (`vehicle.body.mass_kg`) to the RON
 /// text `value`: replaces it where the file gives it, else inserts it into
 /// its parent struct (creating missing parents). Paths into lists must exist.
-pub fn set_field(text: &str, path: &str, value: &str) -> Result<String, String> {
+pub fn set_field(text: &str, path: &str, value: &str) -> Result<String, FieldError> {
     let chars: Vec<char> = text.chars().collect();
     let found = FieldPositions::scan(text);
     if let Some(e) = found.map.get(path) {
@@ -230,20 +235,22 @@ pub fn set_field(text: &str, path: &str, value: &str) -> Result<String, String> 
             .map
             .contains_key(path.rsplit_once('.').map_or("", |p| p.0))
     {
-        return Err(format!("field {path} is not in the base scenario"));
+        return Err(FieldError(format!(
+            "field {path} is not in the base scenario"
+        )));
     }
     let (parent, key) = path.rsplit_once('.').unwrap_or(("", path));
     if key.is_empty() || !key.chars().all(|c| c.is_alphanumeric() || c == '_') {
-        return Err(format!("{path:?} is not a field path"));
+        return Err(FieldError(format!("{path:?} is not a field path")));
     }
     match found.opens.get(parent) {
         Some(&at) => Ok(chars[..at].iter().collect::<String>()
             + &format!("{key}: {value}, ")
             + &chars[at..].iter().collect::<String>()),
         None if !parent.is_empty() => set_field(text, parent, &format!("({key}: {value})")),
-        None => Err(format!(
+        None => Err(FieldError(format!(
             "cannot place field {path}: the base scenario has no top-level struct"
-        )),
+        ))),
     }
 }
 

@@ -6,8 +6,8 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-use crate::report::num;
-use crate::scenario::locate::set_field;
+use crate::format::num;
+use crate::scenario::locate::{set_field, FieldError};
 use crate::scenario::{ScenarioError, MAX_FILE_BYTES};
 
 /// A sweep as written in its file.
@@ -345,7 +345,7 @@ impl Plan {
 
     /// The scenario text of one run: the base with the run's edits and the
     /// run's own name.
-    pub fn scenario_text(&self, run: &RunSpec) -> Result<String, String> {
+    pub fn scenario_text(&self, run: &RunSpec) -> Result<String, FieldError> {
         let mut t = set_field(
             &self.base_text,
             "name",

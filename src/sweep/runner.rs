@@ -2,17 +2,20 @@
 //! runs.csv in index order, so memory stays flat and the bytes do not depend
 //! on the number of threads.
 
-use std::io::{BufRead, BufWriter, Write};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 
 use super::plan::{Plan, RunSpec};
-use crate::report::run_report::write_run;
-use crate::report::summary::Summary;
+use crate::error::IoContext;
+use crate::pipeline::{
+    analyse_trace, settings, simulate_batch, write_outcome, PartialRun, RunFailure,
+};
+use crate::report::summary;
 use crate::scenario::{parse, Scenario};
-use crate::simulate::{analyse_trace, settings, simulate_batch, RunFailure, Trace};
+use crate::trace::Trace;
+use crate::{Error, Result};
 
 /// One shard of a sweep: the runs whose index ≡ `index − 1` (mod `count`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,21 +27,21 @@ pub struct Shard {
 }
 
 impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
         let (i, n) = s
             .split_once('/')
-            .ok_or_else(|| format!("--shard {s:?}: expected I/N, e.g. 2/8"))?;
+            .ok_or_else(|| Error::BadInput(format!("--shard {s:?}: expected I/N, e.g. 2/8")))?;
         let (index, count): (usize, usize) = (
             i.trim()
                 .parse()
-                .map_err(|_| format!("--shard {s:?}: I is not a number"))?,
+                .map_err(|_| Error::BadInput(format!("--shard {s:?}: I is not a number")))?,
             n.trim()
                 .parse()
-                .map_err(|_| format!("--shard {s:?}: N is not a number"))?,
+                .map_err(|_| Error::BadInput(format!("--shard {s:?}: N is not a number")))?,
         );
         if count == 0 || index == 0 || index > count {
-            return Err(format!("--shard {s:?}: need 1 <= I <= N"));
+            return Err(Error::BadInput(format!("--shard {s:?}: need 1 <= I <= N")));
         }
         Ok(Shard { index, count })
     }
@@ -83,16 +86,16 @@ pub fn header(plan: &Plan) -> Vec<String> {
     let mut h = vec!["run".to_string()];
     h.extend(plan.axis_names.iter().cloned());
     h.push("status".into());
-    h.extend(Summary::HEADER.iter().map(|s| s.to_string()));
+    h.extend(summary::header().iter().map(|s| s.to_string()));
     h
 }
 
-fn csv_line(cells: &[String]) -> Result<String> {
+/// One CSV line, quoted by the csv crate's rules.
+fn csv_line(cells: &[String]) -> String {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(cells)?;
-    Ok(String::from_utf8(
-        w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?,
-    )?)
+    // Writing to a Vec cannot fail: the only errors are I/O errors.
+    w.write_record(cells).expect("in-memory CSV");
+    String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("UTF-8 cells")
 }
 
 /// One runs.csv line with the run's step count and whether it succeeded.
@@ -102,27 +105,38 @@ type Row = (String, u64, bool);
 /// longer falls (RAPIER_NOTES.md: 0.97 µs per car at 8, 0.67 µs at 32).
 pub const MAX_BATCH: usize = 32;
 
-fn blank_row(run: &RunSpec, status: String) -> Result<String> {
+fn blank_row(run: &RunSpec, status: &str) -> String {
     let mut cells = vec![run.index.to_string()];
     cells.extend(run.labels.iter().cloned());
     cells.push(status.replace(['\n', '\r'], " "));
-    cells.extend(std::iter::repeat_n(String::new(), Summary::HEADER.len()));
+    cells.extend(std::iter::repeat_n(String::new(), summary::COLUMNS.len()));
     csv_line(&cells)
 }
 
-/// The scenario of a run, or its runs.csv line if it is invalid.
-fn prepare(plan: &Plan, run: &RunSpec) -> Result<Scenario, String> {
-    let text = plan
-        .scenario_text(run)
-        .map_err(|m| format!("invalid: {m}"))?;
-    parse(&text).map_err(|(l, c, m)| format!("invalid: {l}:{c}: {m}"))
+/// A run ready to simulate, or the status cell of a combination the
+/// scenario check refuses (`invalid: LINE:COL: message`).
+enum Prepared {
+    Ready(Box<Scenario>),
+    Invalid(String),
+}
+
+/// The scenario of a run.
+fn prepare(plan: &Plan, run: &RunSpec) -> Prepared {
+    let text = match plan.scenario_text(run) {
+        Ok(t) => t,
+        Err(m) => return Prepared::Invalid(format!("invalid: {m}")),
+    };
+    match parse(&text) {
+        Ok(s) => Prepared::Ready(Box::new(s)),
+        Err(e) => Prepared::Invalid(format!("invalid: {}:{}: {}", e.line, e.col, e.message)),
+    }
 }
 
 /// Analyses a finished run; returns its line, its steps and whether it succeeded.
 fn finish(
     run: &RunSpec,
     s: &Scenario,
-    trace: Result<Trace, Box<crate::simulate::PartialRun>>,
+    trace: std::result::Result<Trace, Box<PartialRun>>,
     opts: &SweepOptions,
     runs_dir: &Path,
 ) -> Result<Row> {
@@ -133,20 +147,20 @@ fn finish(
     match outcome {
         Ok(o) => {
             if opts.traces {
-                write_run(runs_dir, s, &o.trace, &o.analysis, &o.summary)?;
+                write_outcome(runs_dir, s, &o)?;
             }
             let mut cells = vec![run.index.to_string()];
             cells.extend(run.labels.iter().cloned());
             cells.push("ok".into());
-            cells.extend(o.summary.row());
-            Ok((csv_line(&cells)?, steps, true))
+            cells.extend(summary::row(&o.summary));
+            Ok((csv_line(&cells), steps, true))
         }
         Err(e) => {
             let what = match e {
                 RunFailure::Diverged(_) => "diverged",
                 RunFailure::Analysis(_) => "analysis failed",
             };
-            Ok((blank_row(run, format!("{what}: {e}"))?, steps, false))
+            Ok((blank_row(run, &format!("{what}: {e}")), steps, false))
         }
     }
 }
@@ -161,14 +175,17 @@ fn execute_chunk(
     runs_dir: &Path,
     threads: usize,
 ) -> Result<Vec<Row>> {
-    let prepared: Vec<Result<Scenario, String>> =
-        runs.par_iter().map(|r| prepare(plan, r)).collect();
+    let prepared: Vec<Prepared> = runs.par_iter().map(|r| prepare(plan, r)).collect();
+    let ready = |i: usize| match &prepared[i] {
+        Prepared::Ready(s) => s.as_ref(),
+        Prepared::Invalid(_) => unreachable!("only valid runs are batched"),
+    };
     let mut out: Vec<Option<Row>> = vec![None; runs.len()];
     let mut groups: Vec<(crate::physics::StepSettings, Vec<usize>)> = Vec::new();
     for (i, p) in prepared.iter().enumerate() {
         match p {
-            Err(status) => out[i] = Some((blank_row(runs[i], status.clone())?, 0, false)),
-            Ok(s) => match groups.iter_mut().find(|g| g.0 == settings(s)) {
+            Prepared::Invalid(status) => out[i] = Some((blank_row(runs[i], status), 0, false)),
+            Prepared::Ready(s) => match groups.iter_mut().find(|g| g.0 == settings(s)) {
                 Some(g) => g.1.push(i),
                 None => groups.push((settings(s), vec![i])),
             },
@@ -181,26 +198,12 @@ fn execute_chunk(
     let done: Vec<Vec<(usize, Result<Row>)>> = batches
         .par_iter()
         .map(|members| {
-            let scenarios: Vec<&Scenario> = members
-                .iter()
-                .map(|&i| prepared[i].as_ref().expect("valid"))
-                .collect();
+            let scenarios: Vec<&Scenario> = members.iter().map(|&i| ready(i)).collect();
             let traces = simulate_batch(&scenarios);
             members
                 .iter()
                 .zip(traces)
-                .map(|(&i, t)| {
-                    (
-                        i,
-                        finish(
-                            runs[i],
-                            prepared[i].as_ref().expect("valid"),
-                            t,
-                            opts,
-                            runs_dir,
-                        ),
-                    )
-                })
+                .map(|(&i, t)| (i, finish(runs[i], ready(i), t, opts, runs_dir)))
                 .collect()
         })
         .collect();
@@ -227,16 +230,15 @@ pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStat
     let t0 = std::time::Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
-        .build()?;
+        .build()
+        .map_err(|e| Error::BadInput(format!("cannot start {} threads: {e}", opts.threads)))?;
     let dir = opts.out.join(&plan.name);
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(&dir).at(&dir)?;
     let runs_dir = dir.join("runs");
     let target = rows_path(plan, opts);
     let tmp = target.with_extension(format!("csv.partial-{}", std::process::id()));
-    let mut out = BufWriter::new(
-        std::fs::File::create(&tmp).with_context(|| format!("writing {}", tmp.display()))?,
-    );
-    out.write_all(csv_line(&header(plan))?.as_bytes())?;
+    let mut out = BufWriter::new(std::fs::File::create(&tmp).at(&tmp)?);
+    out.write_all(csv_line(&header(plan)).as_bytes()).at(&tmp)?;
 
     let mine: Vec<&RunSpec> = plan
         .runs
@@ -268,7 +270,7 @@ pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStat
     for part in mine.chunks(chunk) {
         let results = pool.install(|| execute_chunk(plan, part, opts, &runs_dir, threads))?;
         for (line, steps, ok) in results {
-            out.write_all(line.as_bytes())?;
+            out.write_all(line.as_bytes()).at(&tmp)?;
             stats.runs += 1;
             stats.failed += usize::from(!ok);
             stats.vehicle_steps += steps;
@@ -276,10 +278,9 @@ pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStat
         }
     }
     bar.finish_and_clear();
-    out.flush()?;
+    out.flush().at(&tmp)?;
     drop(out);
-    std::fs::rename(&tmp, &target)
-        .with_context(|| format!("renaming into {}", target.display()))?;
+    std::fs::rename(&tmp, &target).at(&target)?;
     stats.seconds = t0.elapsed().as_secs_f64();
     Ok((target, stats))
 }
@@ -291,20 +292,19 @@ pub fn merge_shards(files: &[PathBuf], out: &Path) -> Result<usize> {
     let mut header: Option<String> = None;
     let mut rows: Vec<(usize, String)> = Vec::new();
     for f in files {
-        let file = std::fs::File::open(f).with_context(|| format!("reading {}", f.display()))?;
+        let file = std::fs::File::open(f).at(f)?;
+        let bad = |what: &str| Error::BadInput(format!("{}: {what}", f.display()));
         let mut r = csv::ReaderBuilder::new()
             .has_headers(false)
             .from_reader(std::io::BufReader::new(file));
         let mut records = r.records();
         let first = match records.next() {
-            Some(h) => csv_line(&h?.iter().map(str::to_string).collect::<Vec<_>>())?,
-            None => bail!("{}: empty file", f.display()),
+            Some(h) => csv_line(&h?.iter().map(str::to_string).collect::<Vec<_>>()),
+            None => return Err(bad("empty file")),
         };
         match &header {
             None => header = Some(first),
-            Some(h) if *h != first => {
-                bail!("{}: header differs from the first shard's", f.display())
-            }
+            Some(h) if *h != first => return Err(bad("header differs from the first shard's")),
             _ => {}
         }
         for rec in records {
@@ -313,20 +313,20 @@ pub fn merge_shards(files: &[PathBuf], out: &Path) -> Result<usize> {
                 .get(0)
                 .unwrap_or("")
                 .parse()
-                .with_context(|| format!("{}: bad run index", f.display()))?;
+                .map_err(|_| bad("bad run index"))?;
             rows.push((
                 idx,
-                csv_line(&rec.iter().map(str::to_string).collect::<Vec<_>>())?,
+                csv_line(&rec.iter().map(str::to_string).collect::<Vec<_>>()),
             ));
         }
     }
     rows.sort_by_key(|r| r.0);
     for (i, (idx, _)) in rows.iter().enumerate() {
         if *idx != i {
-            bail!(
+            return Err(Error::BadInput(format!(
                 "run {i} is {} in the shard files",
                 if *idx > i { "missing" } else { "repeated" }
-            );
+            )));
         }
     }
     let mut text = header.unwrap_or_default();
@@ -335,13 +335,4 @@ pub fn merge_shards(files: &[PathBuf], out: &Path) -> Result<usize> {
     }
     crate::report::output::write_file_atomic(out, text.as_bytes())?;
     Ok(rows.len())
-}
-
-/// Reads the run indices of a runs.csv (for tests and checks).
-pub fn run_indices(path: &Path) -> Result<Vec<usize>> {
-    let f = std::io::BufReader::new(std::fs::File::open(path)?);
-    f.lines()
-        .skip(1)
-        .map(|l| Ok(l?.split(',').next().unwrap_or("").parse()?))
-        .collect()
 }

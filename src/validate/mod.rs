@@ -5,6 +5,7 @@
 //! recomputes exactly (they come from anchor runs that both sizes contain),
 //! so a test can check that the committed reports still match the code.
 
+pub mod paper;
 pub mod physics;
 pub mod ranking;
 pub mod replay;
@@ -15,13 +16,14 @@ pub mod vehicles;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
 use rayon::prelude::*;
 
+use crate::analysis::Summary;
+use crate::error::IoContext;
+use crate::pipeline::run_and_analyse;
 use crate::report::output::write_file_atomic;
-use crate::report::summary::Summary;
 use crate::scenario::Scenario;
-use crate::simulate::run_and_analyse;
+use crate::Result;
 
 /// Full reports, or the reduced set that the tests run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,13 +61,13 @@ impl Report {
     /// Writes `dir/<name>.md` and `dir/<name>/…`.
     pub fn write(&self, dir: &Path) -> Result<PathBuf> {
         let sub = dir.join(&self.name);
-        std::fs::create_dir_all(&sub).with_context(|| format!("creating {}", sub.display()))?;
+        std::fs::create_dir_all(&sub).at(&sub)?;
         for (file, text) in &self.files {
             write_file_atomic(&sub.join(file), text.as_bytes())?;
         }
         let mut keys = String::from("key,value\n");
         for (k, v) in &self.keys {
-            let _ = writeln!(keys, "{k},{}", crate::report::num(*v));
+            let _ = writeln!(keys, "{k},{}", crate::format::num(*v));
         }
         write_file_atomic(&sub.join("keys.csv"), keys.as_bytes())?;
         let md = dir.join(format!("{}.md", self.name));
@@ -74,41 +76,17 @@ impl Report {
     }
 }
 
-/// Runs scenarios in parallel; each result in input order.
-pub fn run_all(scenarios: &[Result<Scenario, String>]) -> Vec<Result<Summary, String>> {
+/// Runs scenarios in parallel; their summaries in input order, or the
+/// first failure, naming its scenario.
+pub fn run_all(scenarios: &[Scenario]) -> Result<Vec<Summary>> {
     scenarios
         .par_iter()
         .map(|s| {
-            let s = s.as_ref().map_err(|e| e.clone())?;
             run_and_analyse(s)
                 .map(|o| o.summary)
-                .map_err(|e| format!("{}: {e}", s.name))
+                .map_err(|e| crate::Error::from(e).context(s.name()))
         })
         .collect()
-}
-
-/// CSV text from a header and rows.
-pub fn csv_text(header: &[&str], rows: &[Vec<String>]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let _ = w.write_record(header);
-    for r in rows {
-        let _ = w.write_record(r);
-    }
-    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
-}
-
-/// A markdown table.
-pub fn md_table(header: &[&str], rows: &[Vec<String>]) -> String {
-    let mut s = format!(
-        "| {} |\n|{}|\n",
-        header.join(" | "),
-        vec!["---"; header.len()].join("|")
-    );
-    for r in rows {
-        let cells: Vec<String> = r.iter().map(|c| c.replace('|', "\\|")).collect();
-        let _ = writeln!(s, "| {} |", cells.join(" | "));
-    }
-    s
 }
 
 /// Mean, and coefficient of variation (std / |mean|).
@@ -119,18 +97,9 @@ pub fn mean_cv(values: &[f64]) -> (f64, f64) {
     (mean, var.sqrt() / mean.abs().max(1e-300))
 }
 
-/// Formats with `d` decimals.
-pub fn f(x: f64, d: usize) -> String {
-    if x.is_finite() {
-        format!("{x:.d$}")
-    } else {
-        "—".into()
-    }
-}
-
 /// Runs every report and writes them to `dir`; returns the files written.
 pub fn validate(dir: &Path, scenarios_dir: &Path, size: Size) -> Result<Vec<PathBuf>> {
-    let mut out = vec![crate::paper::write_all(&dir.join("paper"))?];
+    let mut out = vec![paper::write_all(&dir.join("paper"))?];
     let reports = [
         physics::report(size)?,
         replay::report(scenarios_dir, size)?,
@@ -145,8 +114,8 @@ pub fn validate(dir: &Path, scenarios_dir: &Path, size: Size) -> Result<Vec<Path
 
 /// Reads a keys.csv.
 pub fn read_keys(path: &Path) -> Result<Vec<(String, f64)>> {
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut r = csv::Reader::from_path(path)
+        .map_err(|e| crate::Error::from(e).context(format!("reading {}", path.display())))?;
     r.records()
         .map(|rec| {
             let rec = rec?;

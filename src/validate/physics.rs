@@ -3,15 +3,16 @@
 
 use std::fmt::Write as _;
 
-use anyhow::Result;
+use crate::Result;
 
 use super::theory::linear_steady_state;
 use super::vehicles::{VehicleParams, CAR_CF, CAR_CR};
-use super::{csv_text, f, md_table, run_all, Report, Size};
+use super::{run_all, Report, Size};
+use crate::analysis::Summary;
+use crate::format::num;
+use crate::format::{csv_text, fixed as f, md_table};
 use crate::kinematics::geometry::GeometryKind;
-use crate::report::num;
 use crate::report::plot::{Chart, Series};
-use crate::report::summary::Summary;
 
 fn pct_err(sim: f64, theory: f64) -> f64 {
     100.0 * (sim - theory) / theory.abs()
@@ -36,18 +37,17 @@ pub fn report(size: Size) -> Result<Report> {
             }
         }
     }
-    let scen: Vec<_> = cases
+    let scen = cases
         .iter()
         .map(|&(kind, v, r)| {
             VehicleParams::car(kind, v, &format!("Radius({r:?})"))
                 .scenario(&format!("steady_{}_{v}_{r}", kind.name()))
         })
-        .collect();
-    let results = run_all(&scen);
+        .collect::<Result<Vec<_>>>()?;
+    let results = run_all(&scen)?;
     let mut rows = Vec::new();
     let mut worst_linear: f64 = 0.0;
-    for (&(kind, v, r), res) in cases.iter().zip(&results) {
-        let s = res.as_ref().map_err(|e| anyhow::anyhow!("{e}"))?;
+    for (&(kind, v, r), s) in cases.iter().zip(&results) {
         let (m, l, x) = (1500.0, 2.6, 1.43);
         let p = linear_steady_state(
             kind,
@@ -126,11 +126,8 @@ pub fn report(size: Size) -> Result<Report> {
                 p.dt_s = dt;
                 p.scenario(&format!("dt_{}_{dt}", kind.name()))
             })
-            .collect();
-        let res: Vec<Summary> = run_all(&scen)
-            .into_iter()
-            .collect::<std::result::Result<_, _>>()
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            .collect::<Result<Vec<_>>>()?;
+        let res: Vec<Summary> = run_all(&scen)?;
         for (i, (dt, s)) in dts.iter().zip(&res).enumerate() {
             let change = |get: &dyn Fn(&Summary) -> f64| {
                 res.get(i + 1).map_or(f64::NAN, |next| {
@@ -194,13 +191,11 @@ pub fn report(size: Size) -> Result<Report> {
             p.front_tyre = format!("Fiala(cornering_stiffness_n_per_rad: {CAR_CF:?})");
             p.rear_tyre = format!("Fiala(cornering_stiffness_n_per_rad: {CAR_CR:?})");
             p.mu = mu;
-            p.scenario(&format!("sat_{mu}_{g}")).map(|mut s| {
-                s.vehicle.drive = crate::physics::vehicle::Drive::Front;
-                s
-            })
+            Ok(p.scenario(&format!("sat_{mu}_{g}"))?
+                .edited(|f| f.vehicle.drive = crate::physics::vehicle::Drive::Front)?)
         })
-        .collect();
-    let res = run_all(&scen);
+        .collect::<Result<Vec<_>>>()?;
+    let res = run_all(&scen)?;
     let mut sat_rows = Vec::new();
     let mut charts = Chart {
         title: "steady lateral acceleration against steering angle, V = 10 m/s".into(),
@@ -211,11 +206,10 @@ pub fn report(size: Size) -> Result<Report> {
     let mut worst_excess: f64 = f64::NEG_INFINITY;
     for (mi, &mu) in mus.iter().enumerate() {
         let mut pts = Vec::new();
-        for (&(m2, g), r) in sat_cases.iter().zip(&res) {
+        for (&(m2, g), s) in sat_cases.iter().zip(&res) {
             if m2 != mu {
                 continue;
             }
-            let s = r.as_ref().map_err(|e| anyhow::anyhow!("{e}"))?;
             let ay_g = s.lat_accel_mean_mps2 / 9.81;
             worst_excess = worst_excess.max(ay_g / mu - 1.0);
             pts.push((g, ay_g));

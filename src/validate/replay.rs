@@ -3,10 +3,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
+use crate::error::IoContext;
+use crate::Result;
 
 use super::vehicles::VehicleParams;
-use super::{csv_text, f, md_table, run_all, Report, Size};
+use super::{run_all, Report, Size};
+use crate::format::{csv_text, fixed as f, md_table};
 use crate::kinematics::geometry::GeometryKind;
 
 /// Builds the report from the scenarios in `scenarios_dir` plus transient
@@ -16,37 +18,36 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         name: "kinematic_replay".into(),
         ..Default::default()
     };
-    let mut files: Vec<_> = std::fs::read_dir(scenarios_dir)?
+    let mut files: Vec<_> = std::fs::read_dir(scenarios_dir)
+        .at(scenarios_dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "ron"))
         .collect();
     files.sort();
-    let mut scen: Vec<_> = files
+    let mut scen = files
         .iter()
-        .map(|p| crate::scenario::load(p).map_err(|e| e.to_string()))
-        .collect();
+        .map(|p| crate::scenario::load(p))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
     // Transients: a steering profile with steps and a speed-up, for each geometry.
     for kind in GeometryKind::ALL {
         let mut p = VehicleParams::car(kind, 5.0, "ProfileDeg([(0.0, 0.0), (2.0, 0.0), (3.0, 8.0), (8.0, 8.0), (9.0, -4.0), (14.0, -4.0), (15.0, 2.0)])");
         p.duration_s = size.pick(20.0, 20.0);
         p.steady_after_s = 16.0;
         scen.push(
-            p.scenario(&format!("transient_{}", kind.name()))
-                .map(|mut s| {
-                    s.driver.speed = crate::physics::driver::SpeedSpec::Profile(vec![
+            p.scenario(&format!("transient_{}", kind.name()))?
+                .edited(|f| {
+                    f.driver.speed = crate::physics::driver::SpeedSpec::Profile(vec![
                         (0.0, 5.0),
                         (10.0, 5.0),
                         (14.0, 9.0),
                     ]);
-                    s
-                }),
+                })?,
         );
     }
-    let res = run_all(&scen);
+    let res = run_all(&scen)?;
     let mut rows = Vec::new();
     let mut worst: f64 = 0.0;
-    for r in &res {
-        let s = r.as_ref().map_err(|e| anyhow::anyhow!("{e}"))?;
+    for s in &res {
         let ratio = s.replay_final_error_m / s.distance_m.max(1e-12);
         let ratio_max = s.replay_max_error_m / s.distance_m.max(1e-12);
         worst = worst.max(ratio).max(ratio_max);

@@ -3,14 +3,15 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
+use crate::Result;
 
 use super::vehicles::{VehicleParams, CAR_CF, CAR_CR};
-use super::{csv_text, f, md_table, mean_cv, run_all, Report, Size};
+use super::{mean_cv, run_all, Report, Size};
+use crate::analysis::Summary;
+use crate::format::{csv_text, fixed, md_table};
 use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::{per_general, per_k};
 use crate::report::plot::{panels_to_svg, Chart, Series};
-use crate::report::summary::Summary;
 
 struct Case {
     group: &'static str,
@@ -121,25 +122,21 @@ fn cases(size: Size) -> Vec<Case> {
 fn lhd(scenarios_dir: &Path, size: Size) -> Result<Vec<(f64, Summary)>> {
     let base = crate::scenario::load(&scenarios_dir.join("mine_turn.ron"))?;
     let speeds = size.pick(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], vec![4.0]);
-    let scen: Vec<_> = speeds
+    let scen = speeds
         .iter()
         .map(|&v| {
-            let mut s = base.clone();
-            s.name = format!("lhd_{v}");
-            s.terrain.patches.clear();
-            s.driver.speed = crate::physics::driver::SpeedSpec::Constant(v);
-            s.start.speed_mps = None;
-            s.duration_s = 40.0;
-            s.analysis.steady_after_s = Some(20.0);
-            Ok(s)
+            base.edited(|f| {
+                f.name = format!("lhd_{v}");
+                f.terrain.patches.clear();
+                f.driver.speed = crate::physics::driver::SpeedSpec::Constant(v);
+                f.start.speed_mps = None;
+                f.duration_s = 40.0;
+                f.analysis.steady_after_s = Some(20.0);
+            })
         })
-        .collect();
-    let res = run_all(&scen);
-    speeds
-        .iter()
-        .zip(res)
-        .map(|(&v, r)| Ok((v, r.map_err(|e| anyhow::anyhow!("{e}"))?)))
-        .collect()
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let res = run_all(&scen)?;
+    Ok(speeds.iter().copied().zip(res).collect())
 }
 
 /// Builds the report; the LHD comes from `scenarios_dir/mine_turn.ron`.
@@ -153,11 +150,8 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         .iter()
         .enumerate()
         .map(|(i, c)| c.params.scenario(&format!("slip_{i}")))
-        .collect();
-    let res: Vec<Summary> = run_all(&scen)
-        .into_iter()
-        .collect::<std::result::Result<_, _>>()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        .collect::<Result<Vec<_>>>()?;
+    let res: Vec<Summary> = run_all(&scen)?;
 
     let k = |s: &Summary| (s.k_alpha.unwrap_or(f64::NAN), s.k_beta.unwrap_or(f64::NAN));
     // One fixed pair of percentages for the whole sweep (least squares over
@@ -196,8 +190,8 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         let lhd = per_k(
             GeometryKind::Ackermann,
             g,
-            crate::paper::K_LHD_ALPHA,
-            crate::paper::K_LHD_BETA,
+            crate::kinematics::paper::K_LHD_ALPHA,
+            crate::kinematics::paper::K_LHD_BETA,
             1.0,
         )
         .unwrap_or(f64::NAN);
@@ -209,16 +203,16 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         rows.push(vec![
             c.group.to_string(),
             c.label.clone(),
-            f(s.steering_deg, 3),
-            f(s.v_mean_mps, 2),
-            f(ay, 3),
-            f(s.alpha_mean_deg, 4),
-            f(s.beta_mean_deg, 4),
-            f(ka, 5),
-            f(kb, 5),
-            f(measured, 5),
-            f(pct, 5),
-            f(comp, 5),
+            fixed(s.steering_deg, 3),
+            fixed(s.v_mean_mps, 2),
+            fixed(ay, 3),
+            fixed(s.alpha_mean_deg, 4),
+            fixed(s.beta_mean_deg, 4),
+            fixed(ka, 5),
+            fixed(kb, 5),
+            fixed(measured, 5),
+            fixed(pct, 5),
+            fixed(comp, 5),
         ]);
     }
     let header = [
@@ -265,17 +259,17 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         group_rows.push(vec![
             g.to_string(),
             ks.len().to_string(),
-            format!("{} – {}", f(ra.0, 5), f(ra.1, 5)),
-            f(ma, 5),
+            format!("{} – {}", fixed(ra.0, 5), fixed(ra.1, 5)),
+            fixed(ma, 5),
             if ks.len() > 1 {
-                f(100.0 * cva, 1)
+                fixed(100.0 * cva, 1)
             } else {
                 "—".into()
             },
-            format!("{} – {}", f(rb.0, 5), f(rb.1, 5)),
-            f(mb, 5),
+            format!("{} – {}", fixed(rb.0, 5), fixed(rb.1, 5)),
+            fixed(mb, 5),
             if ks.len() > 1 {
-                f(100.0 * cvb, 1)
+                fixed(100.0 * cvb, 1)
             } else {
                 "—".into()
             },
@@ -386,10 +380,10 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     };
     let _ = writeln!(md, "## Findings\n");
     if let Some((cva, cvb, ra, _)) = cv('A') {
-        let _ = writeln!(md, "- **Constant where the tyres are linear and the speed is fixed.** At V = 8 m/s, over R = 10–120 m (γ = 1.2°–14.6°), kα stays within {}–{} (CV {:.1} %) and kβ CV {:.1} %. Linear theory explains it: α ∝ a_y = V²/R and γ ≈ (L + K V²)/R, so k = m a V²/(L C_r (L + K V²)) does not depend on R or γ.", f(ra.0, 4), f(ra.1, 4), 100.0 * cva, 100.0 * cvb);
+        let _ = writeln!(md, "- **Constant where the tyres are linear and the speed is fixed.** At V = 8 m/s, over R = 10–120 m (γ = 1.2°–14.6°), kα stays within {}–{} (CV {:.1} %) and kβ CV {:.1} %. Linear theory explains it: α ∝ a_y = V²/R and γ ≈ (L + K V²)/R, so k = m a V²/(L C_r (L + K V²)) does not depend on R or γ.", fixed(ra.0, 4), fixed(ra.1, 4), 100.0 * cva, 100.0 * cvb);
     }
     if let Some((_, _, ra, rb)) = cv('B') {
-        let _ = writeln!(md, "- **It moves with speed, as V².** At fixed γ = 3.72°, kα goes from {} to {} and kβ from {} to {} between V = 1 and 12 m/s, following the linear theory curve in the plot.", f(ra.0, 5), f(ra.1, 4), f(rb.0, 5), f(rb.1, 4));
+        let _ = writeln!(md, "- **It moves with speed, as V².** At fixed γ = 3.72°, kα goes from {} to {} and kβ from {} to {} between V = 1 and 12 m/s, following the linear theory curve in the plot.", fixed(ra.0, 5), fixed(ra.1, 4), fixed(rb.0, 5), fixed(rb.1, 4));
     }
     let friction: Vec<(f64, f64, f64)> = cases
         .iter()
@@ -410,7 +404,7 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         let _ = writeln!(md, "- **Friction matters only near the limit.** With Fiala tyres at V = 8 m/s, R = 40 m, kα relative to μ = 1: {}. In the linear range slip does not depend on μ; it grows as a_y approaches μg.", parts.join(", "));
     }
     if let (Some(d), Some(e), Some(t)) = (cv('D'), cv('E'), cv('F')) {
-        let _ = writeln!(md, "- **Load, CG and tyres move it too:** kα CV {:.1} % over a 0.7–1.6× mass range (k ∝ m/C), {:.1} % over CG positions 0.9–1.7 m (kα {}–{}), {:.1} % across tyre models and operating points.", 100.0 * d.0, 100.0 * e.0, f(e.2 .0, 4), f(e.2 .1, 4), 100.0 * t.0);
+        let _ = writeln!(md, "- **Load, CG and tyres move it too:** kα CV {:.1} % over a 0.7–1.6× mass range (k ∝ m/C), {:.1} % over CG positions 0.9–1.7 m (kα {}–{}), {:.1} % across tyre models and operating points.", 100.0 * d.0, 100.0 * e.0, fixed(e.2 .0, 4), fixed(e.2 .1, 4), 100.0 * t.0);
     }
     let all_ka: Vec<f64> = res.iter().map(|s| k(s).0).collect();
     let (ka_lo, ka_hi) = (
@@ -472,14 +466,14 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         .iter()
         .map(|(v, s)| {
             vec![
-                f(*v, 1),
-                f(s.steering_deg, 3),
-                f(s.lat_accel_mean_mps2, 3),
-                f(s.alpha_mean_deg, 4),
-                f(s.beta_mean_deg, 4),
-                f(s.k_alpha.unwrap_or(f64::NAN), 5),
-                f(s.k_beta.unwrap_or(f64::NAN), 5),
-                f(s.per_measured.unwrap_or(f64::NAN), 5),
+                fixed(*v, 1),
+                fixed(s.steering_deg, 3),
+                fixed(s.lat_accel_mean_mps2, 3),
+                fixed(s.alpha_mean_deg, 4),
+                fixed(s.beta_mean_deg, 4),
+                fixed(s.k_alpha.unwrap_or(f64::NAN), 5),
+                fixed(s.k_beta.unwrap_or(f64::NAN), 5),
+                fixed(s.per_measured.unwrap_or(f64::NAN), 5),
             ]
         })
         .collect();

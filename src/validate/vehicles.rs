@@ -6,7 +6,7 @@
 //! inertia equal the rigid body's.
 
 use crate::kinematics::geometry::GeometryKind;
-use crate::scenario::{parse, Scenario};
+use crate::scenario::{parse, Scenario, ScenarioError};
 
 /// Parameters of a validation run.
 #[derive(Debug, Clone, PartialEq)]
@@ -143,8 +143,15 @@ impl VehicleParams {
         )
     }
 
-    /// The checked scenario; panics only if cosim's own parameters are out of range.
-    pub fn scenario(&self, name: &str) -> Result<Scenario, String> {
-        parse(&self.to_ron(name)).map_err(|(l, c, m)| format!("{name}:{l}:{c}: {m}"))
+    /// The checked scenario; an error names the run and the field that
+    /// cosim's own parameters put out of range.
+    pub fn scenario(&self, name: &str) -> crate::Result<Scenario> {
+        parse(&self.to_ron(name)).map_err(|e| {
+            ScenarioError {
+                file: format!("validation run {name}").into(),
+                ..e
+            }
+            .into()
+        })
     }
 }

@@ -2,12 +2,12 @@
 #![allow(dead_code)]
 
 use cosim::analysis::steady_part;
-use cosim::physics::Sample;
 use cosim::scenario::{parse, Scenario};
+use cosim::trace::Sample;
 
 /// Parses scenario text, panicking with the located message on error.
 pub fn scenario(text: &str) -> Scenario {
-    parse(text).unwrap_or_else(|(l, c, m)| panic!("{l}:{c}: {m}\n{text}"))
+    parse(text).unwrap_or_else(|e| panic!("{e}\n{text}"))
 }
 
 /// Means over the steady part.

@@ -1,50 +1,25 @@
-//! The folder `cosim run` writes: trace.csv, summary.csv, report.md and its plots.
+//! The folder `cosim run` writes, beside its trace.csv: summary.csv,
+//! report.md and its plots, from the values the pipeline hands over.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
-
-use super::csvout::{trace_header, trace_row, write_trace};
 use super::output::StagedDir;
 use super::plot::{Area, Chart, Series};
-use super::summary::Summary;
-use crate::analysis::{Analysis, ModelPoints, ModelTracker, PathCollector, SteadyAccumulator};
-use crate::physics::terrain::{PatchShape, PatchSpec};
-use crate::physics::Sample;
+use crate::analysis::{Analysis, Summary};
+use crate::error::IoContext;
+use crate::format::fixed_opt;
 use crate::scenario::Scenario;
-use crate::simulate::{patch_names, simulate_each, Trace};
-
-/// World outline of a patch (m), circles as 72-gons.
-pub fn patch_outline(p: &PatchSpec) -> Vec<(f64, f64)> {
-    let local: Vec<(f64, f64)> = match &p.shape {
-        PatchShape::Rectangle { width_m, height_m } => {
-            let (w, h) = (width_m / 2.0, height_m / 2.0);
-            vec![(-w, -h), (w, -h), (w, h), (-w, h)]
-        }
-        PatchShape::Circle { radius_m } => (0..72)
-            .map(|i| {
-                let a = i as f64 * std::f64::consts::TAU / 72.0;
-                (radius_m * a.cos(), radius_m * a.sin())
-            })
-            .collect(),
-        PatchShape::Polygon { points } => points.clone(),
-    };
-    let (s, c) = p.angle_deg.to_radians().sin_cos();
-    local
-        .into_iter()
-        .map(|(x, y)| (p.x_m + c * x - s * y, p.y_m + s * x + c * y))
-        .collect()
-}
+use crate::trace::Trace;
+use crate::Result;
 
 /// The terrain patches as chart areas, darker for lower μ.
 pub fn terrain_areas(s: &Scenario) -> Vec<Area> {
-    s.terrain
+    s.terrain()
         .patches
         .iter()
         .map(|p| Area {
             name: format!("{} (μ = {})", p.name, p.mu),
-            outline: patch_outline(p),
+            outline: p.outline(),
             shade: 0.35 + 0.6 * (p.mu / 1.0).min(1.0),
         })
         .collect()
@@ -54,130 +29,19 @@ fn deg(x: f64) -> f64 {
     x.to_degrees()
 }
 
-/// Writes the whole result folder `out_dir/<name>/` atomically and returns it.
-pub fn write_run(
-    out_dir: &Path,
-    s: &Scenario,
-    trace: &Trace,
-    a: &Analysis,
-    summary: &Summary,
-) -> Result<PathBuf> {
-    let stage = StagedDir::new(out_dir, &s.name)?;
-    write_trace(
-        std::io::BufWriter::new(std::fs::File::create(stage.path("trace.csv"))?),
-        trace,
-        Some(a),
-    )?;
-    write_summary_and_report(&stage, s, trace, a, summary)?;
-    stage.commit()
-}
-
-/// Samples kept for the plots of a streamed run: at most this many.
-pub const PLOT_SAMPLES: usize = 5000;
-
-/// A streamed run of `s`: two deterministic passes over the physics, the
-/// first for the steady-part statistics and the fitted percentages, the
-/// second writing trace.csv row by row with all three models, so that the
-/// memory does not grow with the run's length. The plots use at most
-/// [`PLOT_SAMPLES`] samples. On divergence the samples up to the fault are
-/// written to `out_dir/<name>.partial-trace.csv`.
-pub fn run_streamed(out_dir: &Path, s: &Scenario) -> Result<(PathBuf, Summary)> {
-    let geometry = s.vehicle.geometry;
-    let mut acc = SteadyAccumulator::new(s.steady_after_s());
-    if let Err(diverged) = simulate_each(s, |x| acc.push(&x)) {
-        std::fs::create_dir_all(out_dir)
-            .with_context(|| format!("creating {}", out_dir.display()))?;
-        let path = out_dir.join(format!("{}.partial-trace.csv", s.name));
-        let mut w = csv::Writer::from_writer(std::io::BufWriter::new(
-            std::fs::File::create(&path).with_context(|| format!("writing {}", path.display()))?,
-        ));
-        w.write_record(trace_header(false))?;
-        let names = patch_names(s);
-        let mut io = Ok(());
-        let _ = simulate_each(s, |x| {
-            if io.is_ok() {
-                io = w.write_record(trace_row(&x, &names, None));
-            }
-        });
-        io?;
-        w.flush()?;
-        return Err(anyhow::Error::new(diverged)
-            .context(format!("samples up to the fault are in {}", path.display())));
-    }
-    let k = acc.percentages(s.analysis.k_alpha, s.analysis.k_beta);
-    let steady = acc.finish(&geometry, k);
-
-    let stage = StagedDir::new(out_dir, &s.name)?;
-    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(std::fs::File::create(
-        stage.path("trace.csv"),
-    )?));
-    w.write_record(trace_header(true))?;
-    let names = patch_names(s);
-    let total = (s.steps() / s.output_stride() as u64 + 2) as usize;
-    let thin = total.div_ceil(PLOT_SAMPLES).max(1);
-    let mut tracker: Option<ModelTracker> = None;
-    let mut kept = Vec::new();
-    let mut paths = PathCollector::default();
-    let mut last: Option<(Sample, ModelPoints)> = None;
-    let mut failure: Option<anyhow::Error> = None;
-    let mut index = 0usize;
-    simulate_each(s, |x| {
-        if failure.is_some() {
-            return;
-        }
-        let t = tracker.get_or_insert_with(|| ModelTracker::new(geometry, &x, k));
-        match t.push(&x) {
-            Ok(points) => {
-                if let Err(e) = w.write_record(trace_row(&x, &names, Some(&points))) {
-                    failure = Some(e.into());
-                }
-                if index.is_multiple_of(thin) {
-                    kept.push(x);
-                    paths.keep(&points);
-                    last = None;
-                } else {
-                    last = Some((x, points));
-                }
-            }
-            Err((i, e)) => failure = Some(anyhow::anyhow!("analysis failed at sample {i}: {e}")),
-        }
-        index += 1;
-    })
-    .map_err(|e| anyhow::anyhow!("the second pass diverged where the first did not: {e}"))?;
-    if let Some(e) = failure {
-        return Err(e);
-    }
-    // The last sample is always kept: the final errors are read from it.
-    if let Some((x, points)) = last {
-        kept.push(x);
-        paths.keep(&points);
-    }
-    w.flush()?;
-    drop(w);
-    let tracker = tracker.ok_or_else(|| anyhow::anyhow!("the run produced no samples"))?;
-    let analysis = paths.finish(&tracker, k, steady);
-    let duration = kept.last().map_or(0.0, |x| x.t_s);
-    let summary = Summary::new(s, &analysis, duration);
-    let trace = Trace {
-        samples: kept,
-        patch_names: names,
-    };
-    write_summary_and_report(&stage, s, &trace, &analysis, &summary)?;
-    Ok((stage.commit()?, summary))
-}
-
 /// summary.csv, the plots and report.md of a run into `stage`.
-fn write_summary_and_report(
+pub fn write_summary_and_report(
     stage: &StagedDir,
     s: &Scenario,
     trace: &Trace,
     a: &Analysis,
     summary: &Summary,
 ) -> Result<()> {
-    let mut w = csv::Writer::from_path(stage.path("summary.csv"))?;
-    w.write_record(Summary::HEADER)?;
-    w.write_record(summary.row())?;
-    w.flush()?;
+    let path = stage.path("summary.csv");
+    let mut w = csv::Writer::from_path(&path)?;
+    w.write_record(super::summary::header())?;
+    w.write_record(super::summary::row(summary))?;
+    w.flush().at(&path)?;
 
     let samples = &trace.samples;
     let t: Vec<f64> = samples.iter().map(|x| x.t_s).collect();
@@ -191,12 +55,15 @@ fn write_summary_and_report(
         ),
         Series::new(
             "replay, eq. (1)/(3)/(5) with measured slip",
-            xy(&a.replay.poses),
+            xy(&a.paths.replay.poses),
         )
         .dashed(),
-        Series::new("ideal dead reckoning, eq. (2)/(4)/(6)", xy(&a.ideal.poses)),
+        Series::new(
+            "ideal dead reckoning, eq. (2)/(4)/(6)",
+            xy(&a.paths.ideal.poses),
+        ),
     ];
-    if let Some(p) = &a.percentage {
+    if let Some(p) = &a.paths.percentage {
         paths.push(Series::new(
             "percentage model α = kα γ, β = kβ γ",
             xy(&p.poses),
@@ -206,7 +73,7 @@ fn write_summary_and_report(
         (
             "paths.svg",
             Chart {
-                title: format!("{}: rear-axle paths over the terrain", s.name),
+                title: format!("{}: rear-axle paths over the terrain", s.name()),
                 x_label: "x (m)".into(),
                 y_label: "y (m)".into(),
                 series: paths,
@@ -262,9 +129,9 @@ fn write_summary_and_report(
                 x_label: "t (s)".into(),
                 y_label: "error (m)".into(),
                 series: [
-                    Some(("replay", &a.replay)),
-                    Some(("ideal dead reckoning", &a.ideal)),
-                    a.percentage.as_ref().map(|p| ("percentage model", p)),
+                    Some(("replay", &a.paths.replay)),
+                    Some(("ideal dead reckoning", &a.paths.ideal)),
+                    a.paths.percentage.as_ref().map(|p| ("percentage model", p)),
                 ]
                 .into_iter()
                 .flatten()
@@ -307,15 +174,12 @@ fn write_summary_and_report(
         ),
     ];
     for (file, chart) in &charts {
-        std::fs::write(stage.path(file), chart.to_svg()?)?;
+        let path = stage.path(file);
+        std::fs::write(&path, chart.to_svg()?).at(&path)?;
     }
-    std::fs::write(stage.path("report.md"), markdown(s, a, summary))?;
+    let path = stage.path("report.md");
+    std::fs::write(&path, markdown(s, a, summary)).at(&path)?;
     Ok(())
-}
-
-fn cell(x: Option<f64>, digits: usize) -> String {
-    x.filter(|v| v.is_finite())
-        .map_or("—".into(), |v| format!("{v:.digits$}"))
 }
 
 /// The key figures as a plain-text table (for the terminal and report.md).
@@ -344,8 +208,8 @@ pub fn key_figures(s: &Summary) -> Vec<(String, String)> {
             "kα, kβ".into(),
             format!(
                 "{}, {} ({})",
-                cell(s.k_alpha, 4),
-                cell(s.k_beta, 4),
+                fixed_opt(s.k_alpha, 4),
+                fixed_opt(s.k_beta, 4),
                 match s.k_fitted {
                     Some(true) => "fitted",
                     Some(false) => "given",
@@ -357,17 +221,17 @@ pub fn key_figures(s: &Summary) -> Vec<(String, String)> {
             "R ideal, R measured".into(),
             format!(
                 "{} m, {} m",
-                cell(s.radius_ideal_m, 4),
-                cell(s.radius_measured_m, 4)
+                fixed_opt(s.radius_ideal_m, 4),
+                fixed_opt(s.radius_measured_m, 4)
             ),
         ),
         (
             "PER measured / predicted / percentage".into(),
             format!(
                 "{} / {} / {}",
-                cell(s.per_measured, 5),
-                cell(s.per_predicted, 5),
-                cell(s.per_percentage, 5)
+                fixed_opt(s.per_measured, 5),
+                fixed_opt(s.per_predicted, 5),
+                fixed_opt(s.per_percentage, 5)
             ),
         ),
         (
@@ -376,7 +240,7 @@ pub fn key_figures(s: &Summary) -> Vec<(String, String)> {
                 "{:.4} m / {:.4} m / {} m",
                 s.replay_final_error_m,
                 s.ideal_final_error_m,
-                cell(s.percentage_final_error_m, 4)
+                fixed_opt(s.percentage_final_error_m, 4)
             ),
         ),
         (
@@ -388,12 +252,12 @@ pub fn key_figures(s: &Summary) -> Vec<(String, String)> {
 
 fn markdown(s: &Scenario, a: &Analysis, summary: &Summary) -> String {
     let mut md = String::new();
-    let _ = writeln!(md, "# {} — co-simulation report\n", s.name);
+    let _ = writeln!(md, "# {} — co-simulation report\n", s.name());
     let _ = writeln!(
         md,
         "The measured slip angles α (rear) and β (front) of a rapier2d run of the {} vehicle, fed through the paper's kinematic model (eq. (1), (3), (5)), against the physics path. Steady part: t ≥ {} s ({} samples).\n",
-        s.vehicle.geometry.name(),
-        s.steady_after_s(),
+        s.vehicle().geometry.name(),
+        a.steady_after_s,
         a.steady.samples
     );
     let _ = writeln!(md, "| figure | value |\n|---|---|");

@@ -1,0 +1,15 @@
+//! The pipeline above physics, analysis and report: it builds a scenario's
+//! vehicle, runs the physics (alone, streamed, or batched with other
+//! vehicles in one rapier world), hands the samples to the analysis and the
+//! finished values to the report.
+
+pub mod run;
+pub mod simulate;
+
+pub use run::{
+    analyse_trace, run_and_analyse, run_to_folder, write_outcome, Outcome, RunFailure, PLOT_SAMPLES,
+};
+pub use simulate::{
+    build, patch_names, settings, simulate, simulate_batch, simulate_each, vehicle_setup,
+    PartialRun,
+};

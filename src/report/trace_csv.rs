@@ -1,0 +1,212 @@
+//! trace.csv: one row per output sample, every column with its unit. The
+//! header and the rows come from the same column tables.
+
+use std::io::Write;
+
+use crate::analysis::{Analysis, ModelPoint, ModelPoints};
+use crate::format::{num, Column};
+use crate::trace::{Sample, Trace, WheelSample};
+use crate::Result;
+
+/// Wheel prefixes, in the order of [`Sample::wheels`].
+pub const WHEELS: [&str; 4] = ["fl", "fr", "rl", "rr"];
+
+fn radius_cell(s: &Sample) -> String {
+    let k = &s.kin;
+    if k.yaw_rate_radps.abs() > 1e-9 {
+        num(k.v_mps / k.yaw_rate_radps)
+    } else {
+        String::new()
+    }
+}
+
+fn curvature(s: &Sample) -> f64 {
+    if s.kin.v_mps > 1e-9 {
+        s.kin.yaw_rate_radps / s.kin.v_mps
+    } else {
+        0.0
+    }
+}
+
+/// The columns of one sample, before the per-wheel ones.
+pub const SAMPLE_COLUMNS: &[Column<Sample>] = &[
+    Column {
+        name: "t_s",
+        cell: |s| num(s.t_s),
+    },
+    Column {
+        name: "x_m",
+        cell: |s| num(s.kin.x_m),
+    },
+    Column {
+        name: "y_m",
+        cell: |s| num(s.kin.y_m),
+    },
+    Column {
+        name: "theta_deg",
+        cell: |s| num(s.kin.theta_rad.to_degrees()),
+    },
+    Column {
+        name: "theta1_deg",
+        cell: |s| num(s.kin.theta1_rad.to_degrees()),
+    },
+    Column {
+        name: "v_mps",
+        cell: |s| num(s.kin.v_mps),
+    },
+    Column {
+        name: "gamma_deg",
+        cell: |s| num(s.kin.gamma_rad.to_degrees()),
+    },
+    Column {
+        name: "gamma_rate_degps",
+        cell: |s| num(s.kin.gamma_rate_radps.to_degrees()),
+    },
+    Column {
+        name: "alpha_deg",
+        cell: |s| num(s.kin.alpha_rad.to_degrees()),
+    },
+    Column {
+        name: "beta_deg",
+        cell: |s| num(s.kin.beta_rad.to_degrees()),
+    },
+    Column {
+        name: "yaw_rate_degps",
+        cell: |s| num(s.kin.yaw_rate_radps.to_degrees()),
+    },
+    Column {
+        name: "radius_m",
+        cell: radius_cell,
+    },
+    Column {
+        name: "curvature_1pm",
+        cell: |s| num(curvature(s)),
+    },
+    Column {
+        name: "lat_accel_mps2",
+        cell: |s| num(s.lat_accel_mps2),
+    },
+    Column {
+        name: "drive_force_n",
+        cell: |s| num(s.drive_force_n),
+    },
+    Column {
+        name: "mu_front",
+        cell: |s| num((s.wheels[0].mu + s.wheels[1].mu) / 2.0),
+    },
+    Column {
+        name: "mu_rear",
+        cell: |s| num((s.wheels[2].mu + s.wheels[3].mu) / 2.0),
+    },
+];
+
+/// A column of each wheel, named `<wheel>_<suffix>`; the surface cell needs
+/// the patch names.
+pub struct WheelColumn {
+    /// Name after the wheel prefix, with its unit (`fz_n`).
+    pub suffix: &'static str,
+    /// The cell of one wheel.
+    pub cell: fn(&WheelSample, &[String]) -> String,
+}
+
+/// The per-wheel columns.
+pub const WHEEL_COLUMNS: &[WheelColumn] = &[
+    WheelColumn {
+        suffix: "slip_deg",
+        cell: |w, _| num(w.slip_rad.to_degrees()),
+    },
+    WheelColumn {
+        suffix: "steer_deg",
+        cell: |w, _| num(w.steer_rad.to_degrees()),
+    },
+    WheelColumn {
+        suffix: "fz_n",
+        cell: |w, _| num(w.fz_n),
+    },
+    WheelColumn {
+        suffix: "mu",
+        cell: |w, _| num(w.mu),
+    },
+    WheelColumn {
+        suffix: "fy_n",
+        cell: |w, _| num(w.fy_n),
+    },
+    WheelColumn {
+        suffix: "fx_n",
+        cell: |w, _| num(w.fx_n),
+    },
+    WheelColumn {
+        suffix: "surface",
+        cell: |w, names| {
+            w.patch
+                .map_or_else(|| "ground".to_string(), |p| names[p].clone())
+        },
+    },
+];
+
+/// Model prefixes of the analysis columns.
+pub const MODELS: [&str; 3] = ["replay", "ideal", "percentage"];
+
+/// The columns of each model, named `<model>_<name>`.
+pub const MODEL_COLUMNS: &[Column<ModelPoint>] = &[
+    Column {
+        name: "x_m",
+        cell: |p| num(p.pose.x_m),
+    },
+    Column {
+        name: "y_m",
+        cell: |p| num(p.pose.y_m),
+    },
+    Column {
+        name: "theta_deg",
+        cell: |p| num(p.pose.theta_rad.to_degrees()),
+    },
+    Column {
+        name: "error_m",
+        cell: |p| num(p.error_m),
+    },
+];
+
+/// The header of trace.csv. `with_models` adds the analysis columns.
+pub fn header(with_models: bool) -> Vec<String> {
+    let mut h: Vec<String> = SAMPLE_COLUMNS.iter().map(|c| c.name.to_string()).collect();
+    for w in WHEELS {
+        h.extend(WHEEL_COLUMNS.iter().map(|c| format!("{w}_{}", c.suffix)));
+    }
+    if with_models {
+        for m in MODELS {
+            h.extend(MODEL_COLUMNS.iter().map(|c| format!("{m}_{}", c.name)));
+        }
+    }
+    h
+}
+
+/// One row of trace.csv; `models` adds the analysis columns (empty cells
+/// for a model that is absent).
+pub fn row(s: &Sample, patch_names: &[String], models: Option<&ModelPoints>) -> Vec<String> {
+    let mut row = crate::format::row(SAMPLE_COLUMNS, s);
+    for w in &s.wheels {
+        row.extend(WHEEL_COLUMNS.iter().map(|c| (c.cell)(w, patch_names)));
+    }
+    if let Some(m) = models {
+        for p in [Some(m.replay), Some(m.ideal), m.percentage] {
+            match p {
+                Some(p) => row.extend(crate::format::row(MODEL_COLUMNS, &p)),
+                None => row.extend(std::iter::repeat_n(String::new(), MODEL_COLUMNS.len())),
+            }
+        }
+    }
+    row
+}
+
+/// Writes trace.csv of an in-memory trace (and its analysis) to `out`.
+pub fn write(out: impl Write, trace: &Trace, analysis: Option<&Analysis>) -> Result<()> {
+    let mut w = csv::Writer::from_writer(out);
+    w.write_record(header(analysis.is_some()))?;
+    for (i, s) in trace.samples.iter().enumerate() {
+        let points = analysis.and_then(|a| a.paths.points(i));
+        w.write_record(row(s, &trace.patch_names, points.as_ref()))?;
+    }
+    w.flush().map_err(|e| crate::Error::io("trace.csv", e))?;
+    Ok(())
+}

@@ -1,0 +1,427 @@
+//! The range checks of a scenario file: every physical parameter against
+//! its valid range, in file order, each violation naming its field path.
+
+use super::file::{ScenarioFile, SteeringFile, VehicleFile};
+use super::range::Range;
+use super::Violation;
+use crate::kinematics::{steering_for_radius, Geometry};
+use crate::physics::driver::{PathSpec, SpeedSpec};
+use crate::physics::terrain::{is_convex, PatchShape};
+use crate::physics::tyre::TyreModel;
+use crate::physics::vehicle::BodySpec;
+
+/// Simulated time: up to a day.
+pub const DURATION_S: Range = Range::above(0.0, 86_400.0, " s");
+/// Time step: below 10 µs rapier's sub-steps gain nothing and a minute costs
+/// more than 6 M steps; above 50 ms no tyre of cosim's is resolved.
+pub const DT_S: Range = Range::closed(1e-5, 0.05, " s");
+/// Most steps of one run (duration_s / dt_s): a day at 1 ms is 8.64e7.
+pub const MAX_STEPS: f64 = 1e8;
+/// rapier sub-steps per step.
+pub const SUBSTEPS: Range = Range::closed(1.0, 16.0, "");
+/// Wheelbase of AS and ES.
+pub const WHEELBASE_M: Range = Range::closed(0.1, 50.0, " m");
+/// l₁ and l₂ of RS.
+pub const FRAME_LENGTH_M: Range = Range::closed(0.05, 25.0, " m");
+/// Track width.
+pub const TRACK_M: Range = Range::closed(0.1, 10.0, " m");
+/// Mass of a body.
+pub const MASS_KG: Range = Range::above(0.0, 1.0e6, " kg");
+/// Yaw inertia of a body about its CG.
+pub const YAW_INERTIA_KGM2: Range = Range::above(0.0, 1.0e8, " kg·m²");
+/// Articulation servo stiffness.
+pub const SERVO_STIFFNESS: Range = Range::above(0.0, 1e10, " N·m/rad");
+/// Articulation servo damping.
+pub const SERVO_DAMPING: Range = Range::closed(0.0, 1e10, " N·m·s/rad");
+/// Articulation torque limit.
+pub const SERVO_TORQUE_NM: Range = Range::above(0.0, 1e9, " N·m");
+/// CG height.
+pub const CG_HEIGHT_M: Range = Range::closed(0.0, 5.0, " m");
+/// Cornering stiffness per tyre.
+pub const CORNERING_STIFFNESS: Range = Range::above(0.0, 1.0e7, " N/rad");
+/// Magic Formula B, C, E.
+pub const MF_B: Range = Range::above(0.0, 100.0, " 1/rad");
+/// Magic Formula shape factor C.
+pub const MF_C: Range = Range::above(0.0, 3.0, "");
+/// Magic Formula curvature factor E.
+pub const MF_E: Range = Range::closed(-10.0, 1.0, "");
+/// Drive-force limit of the vehicle.
+pub const DRIVE_FORCE_N: Range = Range::above(0.0, 1.0e7, " N");
+/// Steering lock.
+pub const STEERING_LOCK_DEG: Range = Range::above(0.0, 60.0, " deg");
+/// Steering rate limit.
+pub const STEERING_RATE_DEGPS: Range = Range::above(0.0, 360.0, " deg/s");
+/// Slip-angle floor v_min.
+pub const MIN_SLIP_SPEED_MPS: Range = Range::closed(0.01, 5.0, " m/s");
+/// Rolling-resistance coefficient.
+pub const ROLLING_RESISTANCE: Range = Range::closed(0.0, 0.5, "");
+/// Friction coefficient.
+pub const MU: Range = Range::above(0.0, 2.0, "");
+/// A world coordinate.
+pub const POSITION_M: Range = Range::symmetric(1e6, " m");
+/// A heading or patch rotation.
+pub const ANGLE_DEG: Range = Range::symmetric(360.0, " deg");
+/// A patch size.
+pub const SIZE_M: Range = Range::above(0.0, 1e6, " m");
+/// A commanded or initial speed.
+pub const SPEED_MPS: Range = Range::symmetric(30.0, " m/s");
+/// Pure-pursuit look-ahead distance.
+pub const LOOKAHEAD_M: Range = Range::above(0.0, 1e3, " m");
+/// A path circle's radius.
+pub const PATH_RADIUS_M: Range = Range::above(0.0, 1e5, " m");
+/// The divergence guard's speed bound.
+pub const GUARD_SPEED_MPS: Range = Range::above(0.0, 1000.0, " m/s");
+/// The divergence guard's yaw-rate bound.
+pub const GUARD_YAW_RATE_RADPS: Range = Range::above(0.0, 1000.0, " rad/s");
+/// A given slip percentage.
+pub const K: Range = Range::symmetric(2.0, " (fraction of γ)");
+
+/// Collects range violations in file order.
+pub(super) struct Checker {
+    pub(super) out: Vec<Violation>,
+}
+
+impl Checker {
+    pub(super) fn fail(&mut self, path: &str, message: String) {
+        self.out.push(Violation {
+            path: path.to_string(),
+            message,
+        });
+    }
+
+    /// `value` must lie in `range`.
+    fn check(&mut self, path: &str, value: f64, range: Range) {
+        if !range.contains(value) {
+            self.fail(
+                path,
+                format!("{path} = {value} is outside its valid range {range}"),
+            );
+        }
+    }
+
+    /// `value` must lie in `range`; `why` names where the range comes from.
+    fn check_because(&mut self, path: &str, value: f64, range: Range, why: &str) {
+        if !range.contains(value) {
+            self.fail(
+                path,
+                format!("{path} = {value} is outside its valid range {range} ({why})"),
+            );
+        }
+    }
+}
+
+/// Every range violation of `f`, in file order of the fields.
+pub(super) fn violations(f: &ScenarioFile) -> Vec<Violation> {
+    let mut c = Checker { out: Vec::new() };
+    let valid_name = !f.name.is_empty()
+        && f.name.len() <= 100
+        && f.name
+            .chars()
+            .all(|ch| ch.is_ascii_alphanumeric() || "_-.".contains(ch))
+        && !f.name.starts_with('.');
+    if !valid_name {
+        c.fail(
+            "name",
+            format!(
+                "name = {:?} is not a valid scenario name: 1-100 characters of letters, digits, '_', '-', '.', not starting with '.'",
+                f.name
+            ),
+        );
+    }
+    c.check("duration_s", f.duration_s, DURATION_S);
+    c.check("dt_s", f.dt_s, DT_S);
+    if DURATION_S.contains(f.duration_s) && DT_S.contains(f.dt_s) {
+        let steps = f.duration_s / f.dt_s;
+        if steps > MAX_STEPS {
+            c.fail(
+                "duration_s",
+                format!(
+                    "duration_s / dt_s = {} / {} = {steps:.3e} steps is outside its valid range [1, {MAX_STEPS:e}] steps (raise dt_s or shorten duration_s)",
+                    f.duration_s, f.dt_s
+                ),
+            );
+        }
+    }
+    c.check("substeps", f.substeps as f64, SUBSTEPS);
+    c.check_because(
+        "output_interval_s",
+        f.output_interval_s,
+        Range::closed(f.dt_s.max(0.0), f.duration_s.max(0.0), " s"),
+        "dt_s to duration_s",
+    );
+    check_vehicle(&mut c, &f.vehicle);
+    check_terrain(&mut c, f);
+    check_driver(&mut c, f);
+    check_start(&mut c, f);
+    if let Some(s) = f.analysis.steady_after_s {
+        c.check_because(
+            "analysis.steady_after_s",
+            s,
+            Range::closed(0.0, f.duration_s, " s"),
+            "0 to duration_s",
+        );
+    }
+    c.check(
+        "guard.max_speed_mps",
+        f.guard.max_speed_mps,
+        GUARD_SPEED_MPS,
+    );
+    c.check(
+        "guard.max_yaw_rate_radps",
+        f.guard.max_yaw_rate_radps,
+        GUARD_YAW_RATE_RADPS,
+    );
+    for (p, k) in [
+        ("analysis.k_alpha", f.analysis.k_alpha),
+        ("analysis.k_beta", f.analysis.k_beta),
+    ] {
+        if let Some(k) = k {
+            c.check(p, k, K);
+        }
+    }
+    c.out
+}
+
+fn check_vehicle(c: &mut Checker, v: &VehicleFile) {
+    match v.geometry {
+        Geometry::Ackermann { wheelbase_m } | Geometry::Explicit { wheelbase_m } => {
+            c.check("vehicle.geometry.wheelbase_m", wheelbase_m, WHEELBASE_M);
+        }
+        Geometry::Articulated { l1_m, l2_m } => {
+            c.check("vehicle.geometry.l1_m", l1_m, FRAME_LENGTH_M);
+            c.check("vehicle.geometry.l2_m", l2_m, FRAME_LENGTH_M);
+        }
+    }
+    c.check("vehicle.track_m", v.track_m, TRACK_M);
+    let name = v.geometry.name();
+    let body = |c: &mut Checker, path: &str, b: &Option<BodySpec>, axle_to_far_end: f64| match b {
+        None => c.fail(
+            path,
+            format!("{path} is missing: required for the {name} geometry"),
+        ),
+        Some(b) => {
+            c.check(&format!("{path}.mass_kg"), b.mass_kg, MASS_KG);
+            c.check(
+                &format!("{path}.yaw_inertia_kgm2"),
+                b.yaw_inertia_kgm2,
+                YAW_INERTIA_KGM2,
+            );
+            c.check_because(
+                &format!("{path}.cg_from_axle_m"),
+                b.cg_from_axle_m,
+                Range::closed(0.0, axle_to_far_end, " m"),
+                "between the body's axle and its far end",
+            );
+        }
+    };
+    let extra = |c: &mut Checker, path: &str, b: &Option<BodySpec>| {
+        if b.is_some() {
+            c.fail(
+                path,
+                format!("{path} is not used by the {name} geometry: remove it"),
+            );
+        }
+    };
+    match v.geometry {
+        Geometry::Articulated { l1_m, l2_m } => {
+            extra(c, "vehicle.body", &v.body);
+            body(c, "vehicle.front_frame", &v.front_frame, l1_m);
+            body(c, "vehicle.rear_frame", &v.rear_frame, l2_m);
+            let a = v.articulation;
+            c.check(
+                "vehicle.articulation.stiffness_nm_per_rad",
+                a.stiffness_nm_per_rad,
+                SERVO_STIFFNESS,
+            );
+            c.check(
+                "vehicle.articulation.damping_nms_per_rad",
+                a.damping_nms_per_rad,
+                SERVO_DAMPING,
+            );
+            c.check(
+                "vehicle.articulation.max_torque_nm",
+                a.max_torque_nm,
+                SERVO_TORQUE_NM,
+            );
+        }
+        Geometry::Ackermann { .. } | Geometry::Explicit { .. } => {
+            body(c, "vehicle.body", &v.body, v.geometry.length_m());
+            extra(c, "vehicle.front_frame", &v.front_frame);
+            extra(c, "vehicle.rear_frame", &v.rear_frame);
+        }
+    }
+    c.check("vehicle.cg_height_m", v.cg_height_m, CG_HEIGHT_M);
+    for (path, t) in [
+        ("vehicle.front_tyre", &v.front_tyre),
+        ("vehicle.rear_tyre", &v.rear_tyre),
+    ] {
+        match *t {
+            TyreModel::Linear {
+                cornering_stiffness_n_per_rad: k,
+            }
+            | TyreModel::Fiala {
+                cornering_stiffness_n_per_rad: k,
+            } => c.check(
+                &format!("{path}.cornering_stiffness_n_per_rad"),
+                k,
+                CORNERING_STIFFNESS,
+            ),
+            TyreModel::MagicFormula { b, c: shape, e } => {
+                c.check(&format!("{path}.b"), b, MF_B);
+                c.check(&format!("{path}.c"), shape, MF_C);
+                c.check(&format!("{path}.e"), e, MF_E);
+            }
+        }
+    }
+    c.check(
+        "vehicle.max_drive_force_n",
+        v.max_drive_force_n,
+        DRIVE_FORCE_N,
+    );
+    c.check(
+        "vehicle.max_steering_deg",
+        v.max_steering_deg,
+        STEERING_LOCK_DEG,
+    );
+    c.check(
+        "vehicle.steering_rate_degps",
+        v.steering_rate_degps,
+        STEERING_RATE_DEGPS,
+    );
+    c.check(
+        "vehicle.min_slip_speed_mps",
+        v.min_slip_speed_mps,
+        MIN_SLIP_SPEED_MPS,
+    );
+    c.check(
+        "vehicle.rolling_resistance",
+        v.rolling_resistance,
+        ROLLING_RESISTANCE,
+    );
+}
+
+fn check_terrain(c: &mut Checker, f: &ScenarioFile) {
+    c.check("terrain.default_mu", f.terrain.default_mu, MU);
+    for (i, p) in f.terrain.patches.iter().enumerate() {
+        let at = |field: &str| format!("terrain.patches[{i}].{field}");
+        if p.name.trim().is_empty() {
+            c.fail(
+                &at("name"),
+                format!("{} is empty: give the patch a name", at("name")),
+            );
+        }
+        c.check(&at("mu"), p.mu, MU);
+        c.check(&at("x_m"), p.x_m, POSITION_M);
+        c.check(&at("y_m"), p.y_m, POSITION_M);
+        c.check(&at("angle_deg"), p.angle_deg, ANGLE_DEG);
+        match &p.shape {
+            PatchShape::Rectangle { width_m, height_m } => {
+                c.check(&at("shape.width_m"), *width_m, SIZE_M);
+                c.check(&at("shape.height_m"), *height_m, SIZE_M);
+            }
+            PatchShape::Circle { radius_m } => c.check(&at("shape.radius_m"), *radius_m, SIZE_M),
+            PatchShape::Polygon { points } => {
+                let finite = points
+                    .iter()
+                    .all(|&(x, y)| POSITION_M.contains(x) && POSITION_M.contains(y));
+                if !finite || !is_convex(points) {
+                    c.fail(
+                        &at("shape.points"),
+                        format!("{} must be a convex polygon of at least 3 non-collinear finite vertices within ±1e6 m", at("shape.points")),
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn check_driver(c: &mut Checker, f: &ScenarioFile) {
+    let lock = f.vehicle.max_steering_deg;
+    let within_lock = |c: &mut Checker, path: &str, g_deg: f64| {
+        if !(g_deg.is_finite() && g_deg.abs() <= lock) {
+            c.fail(path, format!("{path} = {g_deg} deg is beyond the steering lock: valid range [-{lock}, {lock}] deg (vehicle.max_steering_deg)"));
+        }
+    };
+    let times = |c: &mut Checker, path: &str, pts: &[(f64, f64)]| {
+        if pts.is_empty()
+            || pts
+                .windows(2)
+                .any(|w| w[1].0.partial_cmp(&w[0].0) != Some(std::cmp::Ordering::Greater))
+            || pts.iter().any(|p| !p.0.is_finite() || p.0 < 0.0)
+        {
+            c.fail(path, format!("{path} must list at least one (t_s, value) point with finite times >= 0 s, strictly increasing"));
+        }
+    };
+    match &f.driver.steering {
+        SteeringFile::Radius(r) => {
+            if !(r.is_finite() && r.abs() >= 0.1 && r.abs() <= 1e5) {
+                c.fail("driver.steering", format!("driver.steering radius = {r} m is outside its valid range 0.1 m <= |R| <= 1e5 m"));
+            } else {
+                match steering_for_radius(&f.vehicle.geometry, *r) {
+                    Ok(g) => within_lock(c, "driver.steering", g.to_degrees()),
+                    Err(e) => c.fail("driver.steering", format!("driver.steering: {e}")),
+                }
+            }
+        }
+        SteeringFile::AngleDeg(g) => within_lock(c, "driver.steering", *g),
+        SteeringFile::ProfileDeg(p) => {
+            times(c, "driver.steering", p);
+            for (_, g) in p {
+                within_lock(c, "driver.steering", *g);
+            }
+        }
+        SteeringFile::PurePursuit { path, lookahead_m } => {
+            c.check("driver.steering.lookahead_m", *lookahead_m, LOOKAHEAD_M);
+            match path {
+                PathSpec::Circle {
+                    x_m, y_m, radius_m, ..
+                } => {
+                    c.check("driver.steering.path.x_m", *x_m, POSITION_M);
+                    c.check("driver.steering.path.y_m", *y_m, POSITION_M);
+                    c.check("driver.steering.path.radius_m", *radius_m, PATH_RADIUS_M);
+                }
+                PathSpec::Polyline(pts) => {
+                    if pts.len() < 2
+                        || pts
+                            .iter()
+                            .any(|&(x, y)| !POSITION_M.contains(x) || !POSITION_M.contains(y))
+                    {
+                        c.fail(
+                            "driver.steering.path",
+                            "driver.steering.path polyline needs at least 2 finite points within ±1e6 m"
+                                .into(),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    match &f.driver.speed {
+        SpeedSpec::Constant(v) => c.check("driver.speed", *v, SPEED_MPS),
+        SpeedSpec::Profile(p) => {
+            times(c, "driver.speed", p);
+            for (_, v) in p {
+                c.check("driver.speed", *v, SPEED_MPS);
+            }
+        }
+    }
+}
+
+fn check_start(c: &mut Checker, f: &ScenarioFile) {
+    let s = &f.start;
+    c.check("start.x_m", s.x_m, POSITION_M);
+    c.check("start.y_m", s.y_m, POSITION_M);
+    c.check("start.heading_deg", s.heading_deg, ANGLE_DEG);
+    if let Some(v) = s.speed_mps {
+        c.check("start.speed_mps", v, SPEED_MPS);
+    }
+    if let Some(g) = s.gamma_deg {
+        let lock = f.vehicle.max_steering_deg;
+        c.check_because(
+            "start.gamma_deg",
+            g,
+            Range::symmetric(lock, " deg"),
+            "the steering lock",
+        );
+    }
+}

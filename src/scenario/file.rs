@@ -1,0 +1,232 @@
+//! Scenario files as written: the serde schema of the RON file, with its
+//! defaults, in the file's units (angles in degrees, as their names say).
+//! Nothing downstream sees these types: [`super::Scenario::from_file`]
+//! checks them and converts them once into SI units and radians.
+
+use serde::{Deserialize, Serialize};
+
+use crate::kinematics::Geometry;
+use crate::physics::driver::{PathSpec, SpeedSpec};
+use crate::physics::terrain::PatchShape;
+use crate::physics::tyre::TyreModel;
+use crate::physics::vehicle::{ArticulationSpec, BodySpec, Drive};
+use crate::physics::Guard;
+
+/// A scenario as written in its file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename = "Scenario")]
+pub struct ScenarioFile {
+    /// Name; also the output folder's name. Letters, digits, `_`, `-`, `.`.
+    pub name: String,
+    /// Simulated time (s), default 60.
+    #[serde(default = "defaults::duration")]
+    pub duration_s: f64,
+    /// Time step (s), default 0.001.
+    #[serde(default = "defaults::dt")]
+    pub dt_s: f64,
+    /// rapier sub-steps per step, default 4.
+    #[serde(default = "defaults::substeps")]
+    pub substeps: usize,
+    /// Interval between trace rows (s), default 0.01; rounded to whole steps.
+    #[serde(default = "defaults::output")]
+    pub output_interval_s: f64,
+    /// The vehicle.
+    pub vehicle: VehicleFile,
+    /// The ground.
+    #[serde(default)]
+    pub terrain: TerrainFile,
+    /// Steering and speed.
+    pub driver: DriverFile,
+    /// Initial state.
+    #[serde(default)]
+    pub start: StartFile,
+    /// Settings of the co-simulation analysis.
+    #[serde(default)]
+    pub analysis: AnalysisFile,
+    /// When a run is declared diverged, default 100 m/s and 20 rad/s.
+    #[serde(default)]
+    pub guard: Guard,
+}
+
+mod defaults {
+    pub fn duration() -> f64 {
+        60.0
+    }
+    pub fn dt() -> f64 {
+        0.001
+    }
+    pub fn substeps() -> usize {
+        4
+    }
+    pub fn output() -> f64 {
+        0.01
+    }
+    pub fn mu() -> f64 {
+        0.8
+    }
+    pub fn drive() -> super::Drive {
+        super::Drive::Rear
+    }
+    pub fn lock() -> f64 {
+        40.0
+    }
+    pub fn rate() -> f64 {
+        30.0
+    }
+    pub fn vmin() -> f64 {
+        0.5
+    }
+}
+
+/// The ground: default μ and patches (the last listed wins where they overlap).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainFile {
+    /// μ outside every patch, default 0.8.
+    #[serde(default = "defaults::mu")]
+    pub default_mu: f64,
+    /// Patches.
+    #[serde(default)]
+    pub patches: Vec<PatchFile>,
+}
+
+impl Default for TerrainFile {
+    fn default() -> Self {
+        Self {
+            default_mu: defaults::mu(),
+            patches: Vec::new(),
+        }
+    }
+}
+
+/// Steering and speed commands.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriverFile {
+    /// Steering command.
+    pub steering: SteeringFile,
+    /// Target speed of the rear-axle midpoint.
+    pub speed: SpeedSpec,
+}
+
+/// Initial state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct StartFile {
+    /// Rear-axle midpoint (m), default 0.
+    #[serde(default)]
+    pub x_m: f64,
+    /// Rear-axle midpoint (m), default 0.
+    #[serde(default)]
+    pub y_m: f64,
+    /// Heading of the rear body (deg), default 0.
+    #[serde(default)]
+    pub heading_deg: f64,
+    /// Initial speed (m/s); default the target speed at t = 0.
+    #[serde(default)]
+    pub speed_mps: Option<f64>,
+    /// Initial γ (deg); default the steering command at t = 0 (0 for pure pursuit).
+    #[serde(default)]
+    pub gamma_deg: Option<f64>,
+}
+
+/// Settings of the co-simulation analysis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisFile {
+    /// Start of the steady part used for means and fits (s); default half the duration.
+    #[serde(default)]
+    pub steady_after_s: Option<f64>,
+    /// k_α of the percentage model (fraction); default fitted from the run.
+    #[serde(default)]
+    pub k_alpha: Option<f64>,
+    /// k_β of the percentage model (fraction); default fitted from the run.
+    #[serde(default)]
+    pub k_beta: Option<f64>,
+}
+
+/// The vehicle as written in the file (angles in degrees).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleFile {
+    /// Steering geometry and lengths (m).
+    pub geometry: Geometry,
+    /// Track width, between left and right wheel centres (m).
+    pub track_m: f64,
+    /// The one body of AS and ES.
+    #[serde(default)]
+    pub body: Option<BodySpec>,
+    /// RS front frame (carries the front axle).
+    #[serde(default)]
+    pub front_frame: Option<BodySpec>,
+    /// RS rear frame (carries the rear axle).
+    #[serde(default)]
+    pub rear_frame: Option<BodySpec>,
+    /// CG height for load transfer (m); 0, the default, gives static loads only.
+    #[serde(default)]
+    pub cg_height_m: f64,
+    /// Tyre model of each front wheel.
+    pub front_tyre: TyreModel,
+    /// Tyre model of each rear wheel.
+    pub rear_tyre: TyreModel,
+    /// Driven axles, default rear.
+    #[serde(default = "defaults::drive")]
+    pub drive: Drive,
+    /// Drive-force limit of the whole vehicle (N).
+    pub max_drive_force_n: f64,
+    /// Steering lock: the largest |γ| (deg), default 40.
+    #[serde(default = "defaults::lock")]
+    pub max_steering_deg: f64,
+    /// Steering rate limit (deg/s), default 30.
+    #[serde(default = "defaults::rate")]
+    pub steering_rate_degps: f64,
+    /// RS articulation actuator.
+    #[serde(default)]
+    pub articulation: ArticulationSpec,
+    /// Speed below which the slip-angle denominator is held (m/s), default 0.5.
+    #[serde(default = "defaults::vmin")]
+    pub min_slip_speed_mps: f64,
+    /// Rolling-resistance coefficient (F = c_rr·F_z against the rolling direction), default 0.
+    #[serde(default)]
+    pub rolling_resistance: f64,
+}
+
+/// A terrain patch as written in the file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PatchFile {
+    /// Name, shown in traces and plots (for example "wet concrete").
+    pub name: String,
+    /// Friction coefficient μ (dimensionless), in (0, 2].
+    pub mu: f64,
+    /// Patch origin in the world (m), default 0.
+    #[serde(default)]
+    pub x_m: f64,
+    /// Patch origin in the world (m), default 0.
+    #[serde(default)]
+    pub y_m: f64,
+    /// Rotation of the patch about its origin (deg), default 0.
+    #[serde(default)]
+    pub angle_deg: f64,
+    /// Outline.
+    pub shape: PatchShape,
+}
+
+/// The steering command as written in the file (angles in degrees).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum SteeringFile {
+    /// The ideal γ of the paper's models for this radius (m; positive turns left).
+    Radius(f64),
+    /// A fixed γ (deg; positive left).
+    AngleDeg(f64),
+    /// γ (deg) at times (s), linear in between, held after the last point.
+    ProfileDeg(Vec<(f64, f64)>),
+    /// Pure pursuit of a path with look-ahead distance `lookahead_m` (m).
+    PurePursuit {
+        /// The path to follow.
+        path: PathSpec,
+        /// Look-ahead distance L_d (m).
+        lookahead_m: f64,
+    },
+}

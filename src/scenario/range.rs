@@ -1,0 +1,76 @@
+//! The valid range of a physical parameter, as a value: it checks a number
+//! and says itself in the message (`[0.1, 50] m`).
+
+use std::fmt;
+
+/// A closed range [lo, hi], or half-open (lo, hi] where zero itself is
+/// impossible (a mass, a time step), with the unit it is written in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Lower bound.
+    pub lo: f64,
+    /// True if `lo` itself is outside the range.
+    pub lo_open: bool,
+    /// Upper bound (inclusive).
+    pub hi: f64,
+    /// Unit as written after the range (" m", " deg"), or "".
+    pub unit: &'static str,
+}
+
+impl Range {
+    /// [lo, hi].
+    pub const fn closed(lo: f64, hi: f64, unit: &'static str) -> Self {
+        Self {
+            lo,
+            lo_open: false,
+            hi,
+            unit,
+        }
+    }
+
+    /// (lo, hi]: above `lo`, up to `hi`.
+    pub const fn above(lo: f64, hi: f64, unit: &'static str) -> Self {
+        Self {
+            lo,
+            lo_open: true,
+            hi,
+            unit,
+        }
+    }
+
+    /// [−x, x].
+    pub const fn symmetric(x: f64, unit: &'static str) -> Self {
+        Self::closed(-x, x, unit)
+    }
+
+    /// True if `value` is finite and inside.
+    pub fn contains(&self, value: f64) -> bool {
+        let above_lo = if self.lo_open {
+            value > self.lo
+        } else {
+            value >= self.lo
+        };
+        value.is_finite() && above_lo && value <= self.hi
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let open = if self.lo_open { "(" } else { "[" };
+        write!(f, "{open}{}, {}]{}", self.lo, self.hi, self.unit)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_and_text() {
+        let r = Range::above(0.0, 2.0, " s");
+        assert!(!r.contains(0.0) && r.contains(1e-300) && r.contains(2.0));
+        assert!(!r.contains(f64::NAN) && !r.contains(f64::INFINITY));
+        assert_eq!(r.to_string(), "(0, 2] s");
+        assert!(Range::closed(0.0, 1.0, "").contains(0.0));
+    }
+}
