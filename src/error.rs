@@ -1,13 +1,16 @@
 //! The library's error type: what can go wrong in cosim, by kind, so that
 //! the command line can map each kind to its exit code (2 for bad input,
 //! 1 for anything else) without parsing messages.
+//!
+//! It wraps the errors of the lower modules (kinematics, physics, scenario,
+//! analysis), none of which uses it, so that the modules above them
+//! (pipeline, report, sweep, validate) can return it without an import cycle.
 
 use std::path::PathBuf;
 
 use crate::analysis::AnalysisError;
 use crate::kinematics::KinematicsError;
 use crate::physics::Diverged;
-use crate::pipeline::RunFailure;
 use crate::scenario::{ScenarioError, Violation};
 
 /// Everything a cosim library call can fail with.
@@ -31,9 +34,6 @@ pub enum Error {
     /// The analysis met a singular point of the paper's model.
     #[error(transparent)]
     Analysis(#[from] AnalysisError),
-    /// A run that could not be completed.
-    #[error(transparent)]
-    Run(#[from] RunFailure),
     /// Reading or writing a file.
     #[error("{}: {source}", path.display())]
     Io {

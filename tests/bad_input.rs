@@ -350,12 +350,12 @@ fn targeted_messages() {
         (
             "dt_s: 0.001,",
             "dt_s: -0.001,",
-            "dt_s = -0.001 is outside its valid range (0, 0.05] s",
+            "dt_s = -0.001 is outside its valid range [1e-5, 0.05] s",
         ),
         (
             "dt_s: 0.001,",
             "dt_s: 0.02,",
-            "dt_s = 0.02 is too large for stable tyre dynamics: valid range (0, 0.008",
+            "dt_s = 0.02 is too large for stable tyre dynamics: valid range [1e-5, 0.008",
         ),
         (
             "Radius(15.0)",

@@ -23,6 +23,15 @@ pub enum RunFailure {
     Analysis(#[from] AnalysisError),
 }
 
+impl From<RunFailure> for Error {
+    fn from(f: RunFailure) -> Self {
+        match f {
+            RunFailure::Diverged(p) => Error::Diverged(p.error),
+            RunFailure::Analysis(a) => Error::Analysis(a),
+        }
+    }
+}
+
 /// A simulated and analysed run.
 pub struct Outcome {
     /// The trace.

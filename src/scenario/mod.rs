@@ -173,9 +173,9 @@ impl Scenario {
             return Err(Violation {
                 path: "dt_s".into(),
                 message: format!(
-                    "dt_s = {} is too large for stable tyre dynamics: valid range [{}, {tau:.6}] s, the fastest tyre time constant m·v_min/C_α at vehicle.min_slip_speed_mps (lower dt_s or raise min_slip_speed_mps)",
+                    "dt_s = {} is too large for stable tyre dynamics: valid range {}, the upper bound the fastest tyre time constant m·v_min/C_α at vehicle.min_slip_speed_mps (lower dt_s or raise min_slip_speed_mps)",
                     s.file.dt_s,
-                    check::DT_S.lo
+                    Range::closed(check::DT_S.lo, (tau * 1e6).floor() / 1e6, " s")
                 ),
             });
         }

@@ -54,10 +54,26 @@ impl Range {
     }
 }
 
+/// A bound as a person writes it: `0.05`, `1000000`, and `1e-5` rather
+/// than `0.00001`.
+fn bound(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 impl fmt::Display for Range {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let open = if self.lo_open { "(" } else { "[" };
-        write!(f, "{open}{}, {}]{}", self.lo, self.hi, self.unit)
+        write!(
+            f,
+            "{open}{}, {}]{}",
+            bound(self.lo),
+            bound(self.hi),
+            self.unit
+        )
     }
 }
 
@@ -72,5 +88,9 @@ mod tests {
         assert!(!r.contains(f64::NAN) && !r.contains(f64::INFINITY));
         assert_eq!(r.to_string(), "(0, 2] s");
         assert!(Range::closed(0.0, 1.0, "").contains(0.0));
+        assert_eq!(
+            Range::closed(1e-5, 0.05, " s").to_string(),
+            "[1e-5, 0.05] s"
+        );
     }
 }
