@@ -212,6 +212,7 @@ fn write_summary_and_report(
                 series: paths,
                 areas: terrain_areas(s),
                 equal_aspect: true,
+                ..Default::default()
             },
         ),
         (

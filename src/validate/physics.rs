@@ -10,7 +10,7 @@ use super::vehicles::{VehicleParams, CAR_CF, CAR_CR};
 use super::{csv_text, f, md_table, run_all, Report, Size};
 use crate::kinematics::geometry::GeometryKind;
 use crate::report::num;
-use crate::report::plot::{Chart, Series};
+use crate::report::plot::{panels_to_svg, Chart, Series};
 use crate::report::summary::Summary;
 
 fn pct_err(sim: f64, theory: f64) -> f64 {
@@ -46,6 +46,9 @@ pub fn report(size: Size) -> Result<Report> {
     let results = run_all(&scen);
     let mut rows = Vec::new();
     let mut worst_linear: f64 = 0.0;
+    // Per geometry and target radius: (V, [α, β, R] simulated, [α, β, R] theory).
+    type Curve = Vec<(f64, [f64; 3], [f64; 3])>;
+    let mut curves: Vec<Vec<Curve>> = vec![vec![Vec::new(); radii.len()]; GeometryKind::ALL.len()];
     for (&(kind, v, r), res) in cases.iter().zip(&results) {
         let s = res.as_ref().map_err(|e| anyhow::anyhow!("{e}"))?;
         let (m, l, x) = (1500.0, 2.6, 1.43);
@@ -66,6 +69,20 @@ pub fn report(size: Size) -> Result<Report> {
             pct_err(s.beta_mean_deg.to_radians(), p.beta_rad),
             pct_err(rm, p.radius_m),
         ];
+        if let (Some(ki), Some(ri)) = (
+            GeometryKind::ALL.iter().position(|&k| k == kind),
+            radii.iter().position(|&x| x == r),
+        ) {
+            curves[ki][ri].push((
+                s.v_mean_mps,
+                [s.alpha_mean_deg, s.beta_mean_deg, rm],
+                [
+                    p.alpha_rad.to_degrees(),
+                    p.beta_rad.to_degrees(),
+                    p.radius_m,
+                ],
+            ));
+        }
         let linear = s.lat_accel_mean_mps2 <= 0.1 * 9.81;
         if linear {
             worst_linear = errs.iter().fold(worst_linear, |w, e| w.max(e.abs()));
@@ -113,6 +130,47 @@ pub fn report(size: Size) -> Result<Report> {
     ];
     rep.files
         .push(("steady_state.csv".into(), csv_text(&header, &rows)));
+    let mut steady_svgs = Vec::new();
+    for (ki, kind) in GeometryKind::ALL.into_iter().enumerate() {
+        let panels: Vec<Chart> = [
+            ("rear slip angle α", "α (deg)"),
+            ("front slip angle β", "β (deg)"),
+            ("turn radius R", "R (m)"),
+        ]
+        .iter()
+        .enumerate()
+        .map(|(q, (title, label))| {
+            let mut chart = Chart {
+                title: format!("{}: {title}", kind.abbreviation()),
+                x_label: "V (m/s)".into(),
+                y_label: (*label).into(),
+                ..Default::default()
+            };
+            for (ri, &r) in radii.iter().enumerate() {
+                let c = &curves[ki][ri];
+                chart.series.push(
+                    Series::new(
+                        format!("sim, R = {r} m"),
+                        c.iter().map(|p| (p.0, p.1[q])).collect(),
+                    )
+                    .color(ri + 1)
+                    .markers(),
+                );
+                chart
+                    .series
+                    .push(Series::new("", c.iter().map(|p| (p.0, p.2[q])).collect()).color(ri + 1));
+            }
+            // A legend entry for the theory lines.
+            chart
+                .series
+                .push(Series::new("linear theory", Vec::new()).color(0));
+            chart
+        })
+        .collect();
+        let file = format!("steady_state_{}.svg", kind.name());
+        rep.files.push((file.clone(), panels_to_svg(&panels)?));
+        steady_svgs.push((kind, file));
+    }
 
     // 2. Time-step convergence at V = 8 m/s, R = 40 m.
     let dts = size.pick(vec![0.002, 0.001, 0.0005, 0.00025], vec![0.002, 0.001]);
@@ -259,6 +317,14 @@ pub fn report(size: Size) -> Result<Report> {
     let _ = writeln!(md, "- Time step: the largest change of α, β or R on halving dt from 2 ms down to 0.25 ms: **{:.1e} %** (bound 0.5 %); the steady state is set by force balance, which the step size barely touches.", worst_halving);
     let _ = writeln!(md, "- Saturation: the steady lateral acceleration never exceeds μ·g by more than **{:.2} %** (it plateaus at the friction limit, with front drive the car ploughs).\n", 100.0 * worst_excess.max(0.0));
     let _ = writeln!(md, "## Steady state against theory\n\nTheory from the measured a_y, V and γ: α = F_r / C_r, β = F_f / C_f with F split by the CG, R = (L + K V²)/(nγ), n = 2 for ES.\n");
+    let _ = writeln!(md, "Points: simulation; lines: linear theory at the same a_y, V and γ; colour: target radius.\n");
+    for (kind, file) in &steady_svgs {
+        let _ = writeln!(
+            md,
+            "![steady state, {}](physics_vs_theory/{file})\n",
+            kind.name()
+        );
+    }
     md.push_str(&md_table(&header, &rows));
     let _ = writeln!(md, "\n## Time-step convergence (V = 8 m/s, R = 40 m)\n");
     md.push_str(&md_table(&conv_header, &conv_rows));
