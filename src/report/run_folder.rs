@@ -79,6 +79,7 @@ pub fn write_summary_and_report(
                 series: paths,
                 areas: terrain_areas(s),
                 equal_aspect: true,
+                ..Default::default()
             },
         ),
         (
