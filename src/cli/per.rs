@@ -7,7 +7,7 @@ use anyhow::Result;
 use super::BadInput;
 use crate::format::num;
 use crate::kinematics::geometry::GeometryKind;
-use crate::kinematics::{ideal_radius, per_k, steering_for_radius};
+use crate::kinematics::{ideal_radius, per_k, steering_for_radius, KinematicsError};
 
 /// Arguments of `cosim per`. Numeric flags take a value, a comma list, or a
 /// range `start:stop:step` (stop included).
@@ -91,7 +91,7 @@ pub struct PerRow {
     /// k_β.
     pub k_beta: f64,
     /// PER or why it is undefined.
-    pub per: Result<f64, String>,
+    pub per: Result<f64, KinematicsError>,
 }
 
 /// Computes one point from a radius or a steering angle.
@@ -111,12 +111,12 @@ pub fn per_point(
         steering_deg: None,
         k_alpha,
         k_beta,
-        per: Err(String::new()),
+        per: Err(KinematicsError::ZeroSteering),
     };
     let geom = match geometry.with_length(length_m, ratio) {
         Ok(g) => g,
         Err(e) => {
-            row.per = Err(e.to_string());
+            row.per = Err(e);
             return row;
         }
     };
@@ -133,9 +133,9 @@ pub fn per_point(
     match gamma {
         Ok(g) => {
             row.steering_deg = Some(g.to_degrees());
-            row.per = per_k(geometry, g, k_alpha, k_beta, ratio).map_err(|e| e.to_string());
+            row.per = per_k(geometry, g, k_alpha, k_beta, ratio);
         }
-        Err(e) => row.per = Err(e.to_string()),
+        Err(e) => row.per = Err(e),
     }
     row
 }
@@ -174,7 +174,11 @@ pub fn cells(r: &PerRow) -> [String; 9] {
         num(r.k_alpha),
         num(r.k_beta),
         r.per.as_ref().map_or(String::new(), |p| num(*p)),
-        r.per.as_ref().err().cloned().unwrap_or_default(),
+        r.per
+            .as_ref()
+            .err()
+            .map(ToString::to_string)
+            .unwrap_or_default(),
     ]
 }
 

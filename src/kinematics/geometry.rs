@@ -171,15 +171,13 @@ impl std::fmt::Display for GeometryKind {
 }
 
 impl std::str::FromStr for GeometryKind {
-    type Err = String;
-    fn from_str(s: &str) -> std::result::Result<Self, String> {
+    type Err = KinematicsError;
+    fn from_str(s: &str) -> Result<Self> {
         match s.to_ascii_lowercase().as_str() {
             "ackermann" | "as" => Ok(Self::Ackermann),
             "articulated" | "rs" => Ok(Self::Articulated),
             "explicit" | "es" => Ok(Self::Explicit),
-            other => Err(format!(
-                "unknown geometry '{other}': expected ackermann, articulated or explicit"
-            )),
+            other => Err(KinematicsError::UnknownGeometry(other.to_string())),
         }
     }
 }

@@ -59,6 +59,9 @@ pub enum KinematicsError {
         /// The valid range, in words.
         valid: String,
     },
+    /// A geometry name that is none of the three.
+    #[error("unknown geometry '{0}': expected ackermann, articulated or explicit")]
+    UnknownGeometry(String),
     /// A length or angle outside its physical range.
     #[error("{name} = {value} is outside its valid range {valid}")]
     OutOfRange {
