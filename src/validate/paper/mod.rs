@@ -79,21 +79,22 @@ fn markdown(figs: &[Figure], claims: &[Claim], rel: &str) -> String {
             c.verdict.split(':').next().unwrap_or("")
         );
     }
-    let _ = writeln!(
-        md,
-        "\n## Claims\n\n| where | the paper | cosim | verdict |\n|---|---|---|---|"
-    );
-    for c in claims {
-        let cell = |t: &str| t.replace('|', "\\|");
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} |",
-            cell(&c.source),
-            cell(&c.paper),
-            cell(&c.cosim),
-            cell(&c.verdict)
-        );
-    }
+    let _ = writeln!(md, "\n## Claims\n");
+    let rows: Vec<Vec<String>> = claims
+        .iter()
+        .map(|c| {
+            vec![
+                c.source.clone(),
+                c.paper.clone(),
+                c.cosim.clone(),
+                c.verdict.clone(),
+            ]
+        })
+        .collect();
+    md.push_str(&crate::format::md_table(
+        &["where", "the paper", "cosim", "verdict"],
+        &rows,
+    ));
     let _ = writeln!(md, "\n## Parameters the paper does not state\n");
     let _ = writeln!(md, "- Fig. 4–6: vehicle lengths L = {:?} m; radii {}–{} m in steps of {} m; RS with l₁ = l₂ (r = 1).", FIG4_LENGTHS_M, FIG_RADII.0, FIG_RADII.1, FIG_RADII.2);
     let _ = writeln!(
