@@ -8,16 +8,20 @@
 //! * PER measured, 1 − R_measured / R_ideal(γ), against PER predicted from the
 //!   measured mean slip (general form) and from the percentages (eq. 7–9).
 //!
-//! [`Analyser`] does all of it from a stream of samples in two passes (the
-//! percentage model needs the fitted k before it can start), so that a run of
-//! any length needs constant memory; [`analyse`] is the same for a trace in
+//! [`Analyser`] does all of it from a stream of samples, the percentage
+//! model in a second pass over a few floats per sample (it needs the fitted
+//! k before it can start), so that the physics runs once and a run of any
+//! length needs constant memory; [`analyse`] is the same for a trace in
 //! memory.
 
 pub mod models;
 pub mod steady;
 pub mod summary;
 
-pub use models::{MaxErrors, ModelPath, ModelPaths, ModelPoint, ModelPoints, ModelTracker};
+pub use models::{
+    MaxErrors, MeasuredPoints, ModelPath, ModelPaths, ModelPoint, ModelPoints, ModelTracker,
+    PercentageInput, PercentageModel,
+};
 pub use steady::{Percentages, SteadyAccumulator, SteadyState};
 pub use summary::Summary;
 
@@ -49,13 +53,24 @@ pub struct Analysis {
     pub steady_after_s: f64,
 }
 
-/// The first pass of the analysis: statistics over the steady part.
+/// The analysis of one run, fed sample by sample: the steady-part
+/// statistics and the two measured-input models along the samples, then,
+/// once k is fitted, the percentage model along the same samples
+/// ([`PercentagePass`]). A streamed run feeds the first part from the
+/// physics and the second from what it spilled (a few floats per sample), so
+/// the physics runs once; [`analyse`] feeds both from memory.
 #[derive(Debug, Clone)]
 pub struct Analyser {
     geometry: Geometry,
     steady_after_s: f64,
     given: (Option<f64>, Option<f64>),
     steady: SteadyAccumulator,
+    tracker: Option<ModelTracker>,
+    paths: ModelPaths,
+    kept: Vec<Sample>,
+    kept_index: Vec<usize>,
+    last: Option<(Sample, MeasuredPoints)>,
+    samples: usize,
 }
 
 impl Analyser {
@@ -73,88 +88,113 @@ impl Analyser {
             steady_after_s,
             given: (given_k_alpha, given_k_beta),
             steady: SteadyAccumulator::new(steady_after_s),
-        }
-    }
-
-    /// First pass: one sample, in time order.
-    pub fn observe(&mut self, s: &Sample) {
-        self.steady.push(s);
-    }
-
-    /// Ends the first pass: fits the percentages and starts the models.
-    pub fn models(self) -> ModelPass {
-        let k = self.steady.percentages(self.given.0, self.given.1);
-        ModelPass {
-            geometry: self.geometry,
-            k,
-            steady: self.steady.finish(&self.geometry, k),
-            steady_after_s: self.steady_after_s,
             tracker: None,
             paths: ModelPaths::default(),
             kept: Vec::new(),
+            kept_index: Vec::new(),
             last: None,
+            samples: 0,
         }
     }
-}
 
-/// The second pass of the analysis: the three models along the same samples.
-#[derive(Debug, Clone)]
-pub struct ModelPass {
-    geometry: Geometry,
-    k: Option<Percentages>,
-    steady: SteadyState,
-    steady_after_s: f64,
-    tracker: Option<ModelTracker>,
-    paths: ModelPaths,
-    kept: Vec<Sample>,
-    last: Option<(Sample, ModelPoints)>,
-}
-
-impl ModelPass {
-    /// The percentages the model uses.
-    pub fn k(&self) -> Option<Percentages> {
-        self.k
-    }
-
-    /// Second pass: advances the models to sample `s` (the same samples as
-    /// the first pass, in order) and returns their points. `keep` keeps the
-    /// sample and its points for the plots; the last sample is always kept.
-    pub fn push(&mut self, s: &Sample, keep: bool) -> Result<ModelPoints, AnalysisError> {
+    /// One sample, in time order: the steady statistics and the replay and
+    /// ideal models. `keep` keeps the sample and its points for the plots;
+    /// the last sample is always kept.
+    pub fn push(&mut self, s: &Sample, keep: bool) -> Result<MeasuredPoints, AnalysisError> {
+        self.steady.push(s);
+        let geometry = self.geometry;
         let tracker = self
             .tracker
-            .get_or_insert_with(|| ModelTracker::new(self.geometry, s, self.k));
+            .get_or_insert_with(|| ModelTracker::new(geometry, s));
         let points = tracker.push(s)?;
         if keep {
             self.kept.push(*s);
+            self.kept_index.push(self.samples);
             self.paths.keep(&points);
             self.last = None;
         } else {
             self.last = Some((*s, points));
         }
+        self.samples += 1;
         Ok(points)
     }
 
-    /// The analysis, and the kept samples.
-    pub fn finish(mut self) -> (Analysis, Vec<Sample>) {
-        // The last sample is always kept: the final errors are read from it.
+    /// Ends the first part: fits the percentages and starts the percentage model.
+    pub fn percentages(mut self) -> PercentagePass {
         if let Some((s, points)) = self.last.take() {
             self.kept.push(s);
+            self.kept_index.push(self.samples - 1);
             self.paths.keep(&points);
         }
-        let (max, distance_m) = self
+        let k = self.steady.percentages(self.given.0, self.given.1);
+        PercentagePass {
+            steady: self.steady.finish(&self.geometry, k),
+            model: k.map(|k| PercentageModel::new(self.geometry, k)),
+            k,
+            index: 0,
+            next_kept: 0,
+            first: self,
+        }
+    }
+}
+
+/// The second part of the analysis: the percentage model along the same
+/// samples, in the same order.
+#[derive(Debug, Clone)]
+pub struct PercentagePass {
+    first: Analyser,
+    k: Option<Percentages>,
+    steady: SteadyState,
+    model: Option<PercentageModel>,
+    index: usize,
+    next_kept: usize,
+}
+
+impl PercentagePass {
+    /// The percentages the model uses; `None` where they cannot be fitted.
+    pub fn k(&self) -> Option<Percentages> {
+        self.k
+    }
+
+    /// Advances the model to the next sample's input; `None` without k.
+    pub fn push(&mut self, p: &PercentageInput) -> Result<Option<ModelPoint>, AnalysisError> {
+        let i = self.index;
+        self.index += 1;
+        let Some(model) = &mut self.model else {
+            return Ok(None);
+        };
+        let point = model.push(p)?;
+        if self.first.kept_index.get(self.next_kept) == Some(&i) {
+            self.next_kept += 1;
+            self.first.paths.keep_percentage(&point);
+        }
+        Ok(Some(point))
+    }
+
+    /// The analysis, and the kept samples.
+    pub fn finish(self) -> (Analysis, Vec<Sample>) {
+        let (replay_m, ideal_m) = self
+            .first
             .tracker
             .as_ref()
-            .map_or((MaxErrors::default(), 0.0), |t| {
-                (t.max_errors(), t.distance_m())
-            });
+            .map_or((0.0, 0.0), ModelTracker::max_errors);
+        let max = MaxErrors {
+            replay_m,
+            ideal_m,
+            percentage_m: self.model.as_ref().map(PercentageModel::max_error_m),
+        };
         let analysis = Analysis {
-            paths: self.paths.with_max(max, self.k.is_some()),
+            paths: self.first.paths.with_max(max, self.k.is_some()),
             k: self.k,
             steady: self.steady,
-            distance_m,
-            steady_after_s: self.steady_after_s,
+            distance_m: self
+                .first
+                .tracker
+                .as_ref()
+                .map_or(0.0, ModelTracker::distance_m),
+            steady_after_s: self.first.steady_after_s,
         };
-        (analysis, self.kept)
+        (analysis, self.first.kept)
     }
 }
 
@@ -164,8 +204,8 @@ pub fn steady_part(samples: &[Sample], steady_after_s: f64) -> &[Sample] {
     &samples[i.min(samples.len())..]
 }
 
-/// Analyses a trace in memory, keeping every sample: [`Analyser`]'s two
-/// passes over the same slice.
+/// Analyses a trace in memory, keeping every sample: [`Analyser`] and its
+/// [`PercentagePass`] over the same slice.
 pub fn analyse(
     geometry: &Geometry,
     samples: &[Sample],
@@ -175,11 +215,11 @@ pub fn analyse(
 ) -> Result<Analysis, AnalysisError> {
     let mut first = Analyser::new(*geometry, steady_after_s, given_k_alpha, given_k_beta);
     for s in samples {
-        first.observe(s);
+        first.push(s, true)?;
     }
-    let mut second = first.models();
+    let mut second = first.percentages();
     for s in samples {
-        second.push(s, true)?;
+        second.push(&PercentageInput::of(s))?;
     }
     Ok(second.finish().0)
 }

@@ -80,25 +80,34 @@ impl Followed {
         }
     }
 
-    fn push(&mut self, u: InputSample, at: usize, s: &Sample) -> Result<ModelPoint, AnalysisError> {
+    /// Advances to input `u` (sample index `at` for errors); the error is
+    /// against the physics rear-axle midpoint (`x_m`, `y_m`).
+    fn push(
+        &mut self,
+        u: InputSample,
+        at: usize,
+        x_m: f64,
+        y_m: f64,
+    ) -> Result<ModelPoint, AnalysisError> {
         let pose = self
             .reckoner
             .push(u)
             .map_err(|source| AnalysisError { sample: at, source })?;
-        let error_m = (pose.x_m - s.kin.x_m).hypot(pose.y_m - s.kin.y_m);
+        let error_m = (pose.x_m - x_m).hypot(pose.y_m - y_m);
         self.max_error_m = self.max_error_m.max(error_m);
         Ok(ModelPoint { pose, error_m })
     }
 }
 
-/// The three models followed along a trace one sample at a time, with their
-/// errors against the physics path and the distance travelled.
+/// The two models driven by the measured slip and steering — the replay
+/// and ideal dead reckoning — followed along a trace one sample at a time,
+/// with their errors against the physics path and the distance travelled.
+/// The percentage model needs the fitted k first: [`PercentageModel`].
 #[derive(Debug, Clone)]
 pub struct ModelTracker {
     reader: InputReader,
     replay: Followed,
     ideal: Followed,
-    percentage: Option<(Followed, Percentages)>,
     last_xy: Option<(f64, f64)>,
     distance_m: f64,
     index: usize,
@@ -115,15 +124,23 @@ pub struct MaxErrors {
     pub percentage_m: Option<f64>,
 }
 
+/// The measured-input models' points at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeasuredPoints {
+    /// Replay of the measured slip, eq. (1)/(3)/(5).
+    pub replay: ModelPoint,
+    /// Ideal dead reckoning, eq. (2)/(4)/(6).
+    pub ideal: ModelPoint,
+}
+
 impl ModelTracker {
-    /// Starts all three models at the pose of `first` (the trace's first sample).
-    pub fn new(geometry: Geometry, first: &Sample, k: Option<Percentages>) -> Self {
+    /// Starts both models at the pose of `first` (the trace's first sample).
+    pub fn new(geometry: Geometry, first: &Sample) -> Self {
         let start = Pose::new(first.kin.x_m, first.kin.y_m, first.kin.theta_rad);
         Self {
             reader: InputReader::default(),
             replay: Followed::new(geometry, SlipMode::WithSlip, start),
             ideal: Followed::new(geometry, SlipMode::Ideal, start),
-            percentage: k.map(|k| (Followed::new(geometry, SlipMode::WithSlip, start), k)),
             last_xy: None,
             distance_m: 0.0,
             index: 0,
@@ -132,44 +149,114 @@ impl ModelTracker {
 
     /// Advances the models to sample `s`; returns their poses and errors.
     /// Errors with the sample index where a model is singular.
-    pub fn push(&mut self, s: &Sample) -> Result<ModelPoints, AnalysisError> {
+    pub fn push(&mut self, s: &Sample) -> Result<MeasuredPoints, AnalysisError> {
         let at = self.index.saturating_sub(1);
         self.index += 1;
         let u = self.reader.read(s);
-        let replay = self.replay.push(u, at, s)?;
-        let ideal = self.ideal.push(u, at, s)?;
-        let percentage = match &mut self.percentage {
-            Some((model, k)) => {
-                let mut v = u;
-                v.inputs.alpha_rad = k.k_alpha * v.inputs.gamma_rad;
-                v.inputs.beta_rad = k.k_beta * v.inputs.gamma_rad;
-                Some(model.push(v, at, s)?)
-            }
-            None => None,
-        };
+        let replay = self.replay.push(u, at, s.kin.x_m, s.kin.y_m)?;
+        let ideal = self.ideal.push(u, at, s.kin.x_m, s.kin.y_m)?;
         if let Some((x, y)) = self.last_xy {
             self.distance_m += (s.kin.x_m - x).hypot(s.kin.y_m - y);
         }
         self.last_xy = Some((s.kin.x_m, s.kin.y_m));
-        Ok(ModelPoints {
-            replay,
-            ideal,
-            percentage,
-        })
+        Ok(MeasuredPoints { replay, ideal })
     }
 
-    /// Largest error so far of each model (m).
-    pub fn max_errors(&self) -> MaxErrors {
-        MaxErrors {
-            replay_m: self.replay.max_error_m,
-            ideal_m: self.ideal.max_error_m,
-            percentage_m: self.percentage.as_ref().map(|(m, _)| m.max_error_m),
-        }
+    /// Largest error so far of the replay and the ideal model (m).
+    pub fn max_errors(&self) -> (f64, f64) {
+        (self.replay.max_error_m, self.ideal.max_error_m)
     }
 
     /// Distance travelled by the physics rear-axle midpoint so far (m).
     pub fn distance_m(&self) -> f64 {
         self.distance_m
+    }
+}
+
+/// What the percentage model reads of a sample: the measured V, γ, γ̇ (its
+/// slip is k·γ) and the physics position its error is measured against.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PercentageInput {
+    /// Time (s).
+    pub t_s: f64,
+    /// V (m/s).
+    pub v_mps: f64,
+    /// γ (rad).
+    pub gamma_rad: f64,
+    /// γ̇ (rad/s).
+    pub gamma_rate_radps: f64,
+    /// Physics rear-axle midpoint (m).
+    pub x_m: f64,
+    /// Physics rear-axle midpoint (m).
+    pub y_m: f64,
+    /// Physics heading θ (rad), the model's start at the first sample.
+    pub theta_rad: f64,
+}
+
+impl PercentageInput {
+    /// The input of sample `s`.
+    pub fn of(s: &Sample) -> Self {
+        Self {
+            t_s: s.t_s,
+            v_mps: s.kin.v_mps,
+            gamma_rad: s.kin.gamma_rad,
+            gamma_rate_radps: s.kin.gamma_rate_radps,
+            x_m: s.kin.x_m,
+            y_m: s.kin.y_m,
+            theta_rad: s.kin.theta_rad,
+        }
+    }
+}
+
+/// The percentage model α = k_α γ, β = k_β γ through eq. (1)/(3)/(5),
+/// followed along a trace once k is known.
+#[derive(Debug, Clone)]
+pub struct PercentageModel {
+    geometry: Geometry,
+    k: Percentages,
+    model: Option<Followed>,
+    index: usize,
+}
+
+impl PercentageModel {
+    /// The model with percentages `k`; it starts at the first input's pose.
+    pub fn new(geometry: Geometry, k: Percentages) -> Self {
+        Self {
+            geometry,
+            k,
+            model: None,
+            index: 0,
+        }
+    }
+
+    /// Advances the model to input `p`; returns its pose and error.
+    pub fn push(&mut self, p: &PercentageInput) -> Result<ModelPoint, AnalysisError> {
+        let at = self.index.saturating_sub(1);
+        self.index += 1;
+        let geometry = self.geometry;
+        let model = self.model.get_or_insert_with(|| {
+            Followed::new(
+                geometry,
+                SlipMode::WithSlip,
+                Pose::new(p.x_m, p.y_m, p.theta_rad),
+            )
+        });
+        let u = InputSample {
+            t_s: p.t_s,
+            inputs: SlipInputs {
+                v_mps: p.v_mps,
+                gamma_rad: p.gamma_rad,
+                gamma_rate_radps: p.gamma_rate_radps,
+                alpha_rad: self.k.k_alpha * p.gamma_rad,
+                beta_rad: self.k.k_beta * p.gamma_rad,
+            },
+        };
+        model.push(u, at, p.x_m, p.y_m)
+    }
+
+    /// Largest error so far (m).
+    pub fn max_error_m(&self) -> f64 {
+        self.model.as_ref().map_or(0.0, |m| m.max_error_m)
     }
 }
 
@@ -216,15 +303,17 @@ pub struct ModelPaths {
 }
 
 impl ModelPaths {
-    /// Keeps the models' points of one sample.
-    pub fn keep(&mut self, points: &ModelPoints) {
+    /// Keeps the measured-input models' points of one sample.
+    pub fn keep(&mut self, points: &MeasuredPoints) {
         self.replay.keep(&points.replay);
         self.ideal.keep(&points.ideal);
-        if let Some(p) = &points.percentage {
-            self.percentage
-                .get_or_insert_with(ModelPath::default)
-                .keep(p);
-        }
+    }
+
+    /// Keeps the percentage model's point of one kept sample.
+    pub fn keep_percentage(&mut self, point: &ModelPoint) {
+        self.percentage
+            .get_or_insert_with(ModelPath::default)
+            .keep(point);
     }
 
     /// The models' points at kept sample `i`.

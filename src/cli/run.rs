@@ -35,11 +35,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for (k, v) in figures {
         println!("  {k:<width$}  {v}");
     }
-    // Two passes over the physics: statistics, then the trace with the models.
     println!(
-        "  {:<width$}  {seconds:.2} s ({:.0} physics steps/s over both passes)",
+        "  {:<width$}  {seconds:.2} s ({:.0} physics steps/s, one pass)",
         "wall clock",
-        2.0 * s.steps() as f64 / seconds
+        s.steps() as f64 / seconds
     );
     Ok(())
 }

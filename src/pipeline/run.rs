@@ -1,15 +1,19 @@
 //! One run of a scenario, from the physics to its analysis: in memory
-//! ([`run_and_analyse`]), or streamed to its result folder ([`run_to_folder`]).
+//! ([`run_and_analyse`]), or streamed to its result folder in one physics
+//! pass ([`run_to_folder`]).
 
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use super::simulate::{patch_names, simulate, simulate_each, PartialRun};
-use crate::analysis::{Analyser, Analysis, AnalysisError, ModelPass, Summary};
+use crate::analysis::{
+    Analyser, Analysis, AnalysisError, MeasuredPoints, PercentageInput, Summary,
+};
 use crate::error::IoContext;
 use crate::report::output::StagedDir;
 use crate::report::{run_folder, trace_csv};
 use crate::scenario::Scenario;
-use crate::trace::Trace;
+use crate::trace::{Sample, Trace};
 use crate::{Error, Result};
 
 /// A run that could not be completed.
@@ -101,51 +105,66 @@ pub fn write_outcome(out_dir: &Path, s: &Scenario, o: &Outcome) -> Result<PathBu
 /// Samples kept for the plots of a streamed run: at most this many.
 pub const PLOT_SAMPLES: usize = 5000;
 
-/// A streamed run of `s` into `out_dir/<name>/`: two deterministic passes
-/// over the physics, the first for the steady-part statistics and the fitted
-/// percentages, the second writing trace.csv row by row with all three
-/// models, so that the memory does not grow with the run's length. The plots
-/// use at most [`PLOT_SAMPLES`] samples. On divergence the samples up to the
-/// fault are written to `out_dir/<name>.partial-trace.csv` and the error says so.
+/// A streamed run of `s` into `out_dir/<name>/`, one pass over the physics.
+/// Each sample feeds the steady statistics and the replay and ideal models
+/// at once; its trace.csv row up to the percentage-model columns and the
+/// few floats that model needs ([`PercentageInput`]) are spilled to files in
+/// the staging folder. Once k is fitted the percentage model runs over the
+/// spilled inputs and each row is completed into trace.csv. Memory does not
+/// grow with the run's length; the plots use at most [`PLOT_SAMPLES`]
+/// samples. On divergence the samples up to the fault are written to
+/// `out_dir/<name>.partial-trace.csv` and the error says so.
 pub fn run_to_folder(out_dir: &Path, s: &Scenario) -> Result<(PathBuf, Summary)> {
+    let stage = StagedDir::new(out_dir, s.name())?;
+    let spill = Spill::create(&stage)?;
+    let names = patch_names(s);
+    let total = (s.steps() / s.output_stride() + 2) as usize;
+    let thin = total.div_ceil(PLOT_SAMPLES).max(1);
     let mut first = analyser(s);
-    if let Err(diverged) = simulate_each(s, |x| first.observe(&x)) {
+    let mut spill = spill;
+    let mut failure: Option<Error> = None;
+    let mut index = 0usize;
+    let physics = simulate_each(s, |x| {
+        if failure.is_some() {
+            return;
+        }
+        let step = first
+            .push(&x, index.is_multiple_of(thin))
+            .map_err(Error::from)
+            .and_then(|points| spill.push(&x, &names, &points));
+        if let Err(e) = step {
+            failure = Some(e);
+        }
+        index += 1;
+    });
+    if let Err(diverged) = physics {
+        drop(stage);
         let path = write_partial_trace(out_dir, s)?;
         return Err(Error::from(diverged)
             .context(format!("samples up to the fault are in {}", path.display())));
     }
-    let stage = StagedDir::new(out_dir, s.name())?;
-    let path = stage.path("trace.csv");
-    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(
-        std::fs::File::create(&path).at(&path)?,
-    ));
-    w.write_record(trace_csv::header(true))?;
-    let names = patch_names(s);
-    let total = (s.steps() / s.output_stride() + 2) as usize;
-    let thin = total.div_ceil(PLOT_SAMPLES).max(1);
-    let mut second: ModelPass = first.models();
-    let mut failure: Option<Error> = None;
-    let mut index = 0usize;
-    simulate_each(s, |x| {
-        if failure.is_some() {
-            return;
-        }
-        match second.push(&x, index.is_multiple_of(thin)) {
-            Ok(points) => {
-                if let Err(e) = w.write_record(trace_csv::row(&x, &names, Some(&points))) {
-                    failure = Some(e.into());
-                }
-            }
-            Err(e) => failure = Some(e.into()),
-        }
-        index += 1;
-    })
-    .map_err(|e| Error::from(e).context("the second pass diverged where the first did not"))?;
     if let Some(e) = failure {
         return Err(e);
     }
-    w.flush().at(&path)?;
-    drop(w);
+    let mut second = first.percentages();
+    let path = stage.path("trace.csv");
+    let mut out = std::io::BufWriter::new(std::fs::File::create(&path).at(&path)?);
+    out.write_all(csv_line(&trace_csv::header(true)).as_bytes())
+        .at(&path)?;
+    spill.replay(|row, input| {
+        let cells = match second.push(input)? {
+            Some(p) => crate::format::row(trace_csv::MODEL_COLUMNS, &p),
+            None => vec![String::new(); trace_csv::MODEL_COLUMNS.len()],
+        };
+        out.write_all(row).at(&path)?;
+        for c in cells {
+            out.write_all(b",").at(&path)?;
+            out.write_all(c.as_bytes()).at(&path)?;
+        }
+        out.write_all(b"\n").at(&path)
+    })?;
+    out.flush().at(&path)?;
+    drop(out);
     let (analysis, kept) = second.finish();
     let duration = kept.last().map_or(0.0, |x| x.t_s);
     let summary = summarise(s, &analysis, duration);
@@ -155,6 +174,112 @@ pub fn run_to_folder(out_dir: &Path, s: &Scenario) -> Result<(PathBuf, Summary)>
     };
     run_folder::write_summary_and_report(&stage, s, &trace, &analysis, &summary)?;
     Ok((stage.commit()?, summary))
+}
+
+/// One CSV record as text, quoted by the csv crate's rules, with its `\n`.
+fn csv_line<S: AsRef<[u8]>>(cells: &[S]) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    // Writing to a Vec cannot fail: the only errors are I/O errors.
+    w.write_record(cells).expect("in-memory CSV");
+    String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("UTF-8 cells")
+}
+
+/// Where a streamed run keeps each sample until k is known: the trace.csv
+/// row without its percentage-model cells (text), and the row's length
+/// with the sample's [`PercentageInput`] (binary, 64 bytes a sample).
+struct Spill {
+    rows_path: PathBuf,
+    inputs_path: PathBuf,
+    rows: std::io::BufWriter<std::fs::File>,
+    inputs: std::io::BufWriter<std::fs::File>,
+}
+
+impl Spill {
+    fn create(stage: &StagedDir) -> Result<Self> {
+        let rows_path = stage.path(".rows.spill");
+        let inputs_path = stage.path(".inputs.spill");
+        Ok(Self {
+            rows: std::io::BufWriter::new(std::fs::File::create(&rows_path).at(&rows_path)?),
+            inputs: std::io::BufWriter::new(std::fs::File::create(&inputs_path).at(&inputs_path)?),
+            rows_path,
+            inputs_path,
+        })
+    }
+
+    /// Spills sample `x` with the replay and ideal points.
+    fn push(&mut self, x: &Sample, names: &[String], points: &MeasuredPoints) -> Result<()> {
+        let mut cells = trace_csv::row(x, names, None);
+        for p in [points.replay, points.ideal] {
+            cells.extend(crate::format::row(trace_csv::MODEL_COLUMNS, &p));
+        }
+        let line = csv_line(&cells);
+        let row = line.strip_suffix('\n').unwrap_or(&line);
+        self.rows.write_all(row.as_bytes()).at(&self.rows_path)?;
+        let p = PercentageInput::of(x);
+        let mut rec = [0u8; 64];
+        rec[..8].copy_from_slice(&(row.len() as u64).to_le_bytes());
+        for (i, v) in [
+            p.t_s,
+            p.v_mps,
+            p.gamma_rad,
+            p.gamma_rate_radps,
+            p.x_m,
+            p.y_m,
+            p.theta_rad,
+        ]
+        .iter()
+        .enumerate()
+        {
+            rec[8 + 8 * i..16 + 8 * i].copy_from_slice(&v.to_le_bytes());
+        }
+        self.inputs.write_all(&rec).at(&self.inputs_path)
+    }
+
+    /// Reads the spilled samples back in order: each row's text and input.
+    /// The spill files are removed afterwards.
+    fn replay(self, mut each: impl FnMut(&[u8], &PercentageInput) -> Result<()>) -> Result<()> {
+        let Self {
+            rows_path,
+            inputs_path,
+            rows,
+            inputs,
+        } = self;
+        rows.into_inner()
+            .map_err(|e| Error::io(&rows_path, e.into_error()))?;
+        inputs
+            .into_inner()
+            .map_err(|e| Error::io(&inputs_path, e.into_error()))?;
+        let mut rows_in = std::io::BufReader::new(std::fs::File::open(&rows_path).at(&rows_path)?);
+        let mut inputs_in =
+            std::io::BufReader::new(std::fs::File::open(&inputs_path).at(&inputs_path)?);
+        let mut rec = [0u8; 64];
+        let mut row = Vec::new();
+        loop {
+            match inputs_in.read_exact(&mut rec) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
+                Err(e) => return Err(Error::io(&inputs_path, e)),
+            }
+            let f = |i: usize| {
+                f64::from_le_bytes(rec[8 + 8 * i..16 + 8 * i].try_into().expect("8 bytes"))
+            };
+            let len = u64::from_le_bytes(rec[..8].try_into().expect("8 bytes")) as usize;
+            row.resize(len, 0);
+            rows_in.read_exact(&mut row).at(&rows_path)?;
+            let input = PercentageInput {
+                t_s: f(0),
+                v_mps: f(1),
+                gamma_rad: f(2),
+                gamma_rate_radps: f(3),
+                x_m: f(4),
+                y_m: f(5),
+                theta_rad: f(6),
+            };
+            each(&row, &input)?;
+        }
+        std::fs::remove_file(&rows_path).at(&rows_path)?;
+        std::fs::remove_file(&inputs_path).at(&inputs_path)
+    }
 }
 
 /// Reruns a diverging `s` (deterministically) and writes its samples up to
