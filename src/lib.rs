@@ -26,6 +26,7 @@ pub mod format;
 pub mod kinematics;
 pub mod physics;
 pub mod pipeline;
+pub mod rank;
 pub mod report;
 pub mod scenario;
 pub mod sweep;

@@ -34,6 +34,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         &[
             "analysis",
             "error",
+            "format",
             "kinematics",
             "physics",
             "report",
@@ -45,6 +46,19 @@ const ALLOWED: &[(&str, &[&str])] = &[
         "sweep",
         &[
             "error", "format", "physics", "pipeline", "report", "scenario", "trace",
+        ],
+    ),
+    (
+        "rank",
+        &[
+            "analysis",
+            "error",
+            "format",
+            "kinematics",
+            "physics",
+            "pipeline",
+            "report",
+            "scenario",
         ],
     ),
     (
@@ -68,6 +82,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "kinematics",
             "pipeline",
             "report",
+            "physics",
+            "rank",
             "scenario",
             "sweep",
             "validate",

@@ -3,6 +3,7 @@
 pub mod check;
 pub mod paper;
 pub mod per;
+pub mod rank;
 pub mod run;
 pub mod sweep;
 pub mod validate;
@@ -40,6 +41,8 @@ pub enum Command {
     Merge(sweep::MergeArgs),
     /// Regenerate the validation reports under validation/.
     Validate(validate::Args),
+    /// Rank AS, RS and ES for a scenario's vehicle over a duty cycle of steady turns.
+    Rank(rank::Args),
 }
 
 /// Dispatches a parsed command line.
@@ -52,6 +55,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => sweep::merge(a),
         Command::Validate(a) => validate::run(a),
+        Command::Rank(a) => rank::run(a),
     }
 }
 
