@@ -48,6 +48,9 @@ pub enum Error {
     /// Drawing a plot.
     #[error("plot: {0}")]
     Plot(String),
+    /// The caller stopped the run (an interrupt); nothing was written.
+    #[error("cancelled")]
+    Cancelled,
     /// A failure with its context: `context: source`.
     #[error("{context}: {source}")]
     Context {

@@ -3,6 +3,7 @@
 pub mod check;
 pub mod paper;
 pub mod per;
+pub mod progress;
 pub mod rank;
 pub mod run;
 pub mod sweep;

@@ -33,6 +33,9 @@ pub struct Args {
     /// Worker threads (0: all cores).
     #[arg(short = 'j', long, default_value_t = 0)]
     pub jobs: usize,
+    /// No progress bar (it is drawn only on a terminal anyway).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// Runs `cosim rank`.
@@ -88,7 +91,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .num_threads(args.jobs)
         .build()
         .context("starting the worker threads")?;
-    let rows = pool.install(|| rank(&plan));
+    let runs = plan.radii_m.len() * plan.speeds_mps.len() * 3;
+    let bar = super::progress::bar(runs as u64, "runs", args.quiet);
+    let rows = pool.install(|| rank(&plan, &|| bar.inc(1)));
+    bar.finish_and_clear();
     let dir = write(&args.out, &plan, &rows)?;
     println!("{} → {}", plan.base.name(), dir.display());
     for v in verdicts(&rows) {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::pipeline::run_to_folder;
+use crate::pipeline::run_to_folder_watched;
 use crate::report::run_folder::key_figures;
 use crate::scenario;
 
@@ -16,14 +16,22 @@ pub struct Args {
     /// Output folder; the result goes to DIR/<scenario name>/.
     #[arg(short, long, default_value = "out")]
     pub out: PathBuf,
+    /// No progress bar (it is drawn only on a terminal anyway).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// Runs one scenario and writes its folder.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
     let s = scenario::load(&args.file)?;
-    let (dir, summary) =
-        run_to_folder(&args.out, &s).with_context(|| args.file.display().to_string())?;
+    let bar = super::progress::bar(s.duration_s().ceil() as u64, "s simulated", args.quiet);
+    let (dir, summary) = run_to_folder_watched(&args.out, &s, &mut |t_s| {
+        bar.set_position(t_s as u64);
+        true
+    })
+    .with_context(|| args.file.display().to_string())?;
+    bar.finish_and_clear();
     let seconds = t0.elapsed().as_secs_f64();
     println!("{} → {}", s.name(), dir.display());
     let figures = key_figures(&summary);

@@ -1,6 +1,5 @@
 //! `cosim sweep FILE [-o DIR] [-j N] [--shard I/N] [--traces]` and `cosim merge`.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use crate::sweep::{merge_shards, run_sweep, Plan, Shard, SweepOptions};
@@ -22,6 +21,9 @@ pub struct Args {
     /// Also write every run's folder (trace.csv, report) under DIR/<sweep>/runs/.
     #[arg(long)]
     pub traces: bool,
+    /// No progress bar (it is drawn only on a terminal anyway).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// Runs `cosim sweep`.
@@ -32,7 +34,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         threads: args.jobs,
         shard: args.shard,
         traces: args.traces,
-        progress: std::io::stderr().is_terminal(),
+        progress: super::progress::wanted(args.quiet),
     };
     let (path, stats) = run_sweep(&plan, &opts)?;
     println!(

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::validate::{validate, Size};
+use crate::validate::{validate_watched, Size, REPORTS};
 
 /// Arguments of `cosim validate`.
 #[derive(Debug, clap::Args)]
@@ -16,13 +16,24 @@ pub struct Args {
     /// Reduced size: only the anchor runs (what the drift test checks).
     #[arg(long)]
     pub quick: bool,
+    /// No progress bar (it is drawn only on a terminal anyway).
+    #[arg(short = 'q', long)]
+    pub quiet: bool,
 }
 
 /// Runs `cosim validate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
     let size = if args.quick { Size::Quick } else { Size::Full };
-    for f in validate(&args.out, &args.scenarios, size)? {
+    let bar = super::progress::bar(REPORTS.len() as u64, "reports", args.quiet);
+    let mut done = 0;
+    let written = validate_watched(&args.out, &args.scenarios, size, &mut |stem| {
+        bar.set_position(done);
+        bar.set_message(stem.to_string());
+        done += 1;
+    })?;
+    bar.finish_and_clear();
+    for f in written {
         println!("wrote {}", f.display());
     }
     println!("validation took {:.1} s", t0.elapsed().as_secs_f64());

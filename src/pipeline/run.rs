@@ -5,7 +5,7 @@
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-use super::simulate::{patch_names, simulate, simulate_each, PartialRun};
+use super::simulate::{patch_names, simulate, simulate_each, simulate_while, PartialRun};
 use crate::analysis::{
     Analyser, Analysis, AnalysisError, MeasuredPoints, PercentageInput, Summary,
 };
@@ -115,6 +115,17 @@ pub const PLOT_SAMPLES: usize = 5000;
 /// samples. On divergence the samples up to the fault are written to
 /// `out_dir/<name>.partial-trace.csv` and the error says so.
 pub fn run_to_folder(out_dir: &Path, s: &Scenario) -> Result<(PathBuf, Summary)> {
+    run_to_folder_watched(out_dir, s, &mut |_| true)
+}
+
+/// As [`run_to_folder`], calling `watch` with each sample's time (s): for
+/// a progress display, and to stop the run (`watch` returns false), which
+/// then fails with [`Error::Cancelled`] and leaves no result folder.
+pub fn run_to_folder_watched(
+    out_dir: &Path,
+    s: &Scenario,
+    watch: &mut dyn FnMut(f64) -> bool,
+) -> Result<(PathBuf, Summary)> {
     let stage = StagedDir::new(out_dir, s.name())?;
     let spill = Spill::create(&stage)?;
     let names = patch_names(s);
@@ -124,18 +135,22 @@ pub fn run_to_folder(out_dir: &Path, s: &Scenario) -> Result<(PathBuf, Summary)>
     let mut spill = spill;
     let mut failure: Option<Error> = None;
     let mut index = 0usize;
-    let physics = simulate_each(s, |x| {
-        if failure.is_some() {
-            return;
-        }
+    let physics = simulate_while(s, |x| {
         let step = first
             .push(&x, index.is_multiple_of(thin))
             .map_err(Error::from)
             .and_then(|points| spill.push(&x, &names, &points));
         if let Err(e) = step {
             failure = Some(e);
+            return false;
         }
         index += 1;
+        if watch(x.t_s) {
+            true
+        } else {
+            failure = Some(Error::Cancelled);
+            false
+        }
     });
     if let Err(diverged) = physics {
         drop(stage);

@@ -131,16 +131,31 @@ pub fn simulate_batch(scenarios: &[&Scenario]) -> Vec<Result<Trace, Box<PartialR
 /// Runs `s` to its end, handing each output sample to `each` as it is
 /// made, so that a run of any length needs constant memory.
 pub fn simulate_each(s: &Scenario, mut each: impl FnMut(Sample)) -> Result<(), Diverged> {
+    simulate_while(s, |x| {
+        each(x);
+        true
+    })
+    .map(|_| ())
+}
+
+/// As [`simulate_each`], but stops after the sample for which `each`
+/// returns false; returns whether the run reached its end.
+pub fn simulate_while(
+    s: &Scenario,
+    mut each: impl FnMut(Sample) -> bool,
+) -> Result<bool, Diverged> {
     let mut sim = build(s);
     let stride = s.output_stride();
     let steps = s.steps();
     for i in 0..=steps {
         // The step at i = steps is taken only to read the final state.
         if let Some(sample) = sim.step_recording(i.is_multiple_of(stride) || i == steps)? {
-            each(sample);
+            if !each(sample) {
+                return Ok(false);
+            }
         }
     }
-    Ok(())
+    Ok(true)
 }
 
 /// Names of a scenario's patches, for the `patch` index of a wheel sample.

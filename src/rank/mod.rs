@@ -216,8 +216,9 @@ fn combined_yaw_inertia(f: &ScenarioFile, x: f64) -> f64 {
 }
 
 /// Runs every geometry at every operating point in parallel; rows in the
-/// order geometry-major within each (radius, speed).
-pub fn rank(plan: &RankPlan) -> Vec<RankRow> {
+/// order geometry-major within each (radius, speed). `done` is called after
+/// each run (for a progress display).
+pub fn rank(plan: &RankPlan, done: &(dyn Fn() + Sync)) -> Vec<RankRow> {
     let mut points = Vec::new();
     for &r in &plan.radii_m {
         for &v in &plan.speeds_mps {
@@ -228,17 +229,21 @@ pub fn rank(plan: &RankPlan) -> Vec<RankRow> {
     }
     points
         .par_iter()
-        .map(|&(kind, radius_m, speed_mps)| RankRow {
-            geometry: kind,
-            radius_m,
-            speed_mps,
-            outcome: matched_scenario(plan, kind, radius_m, speed_mps)
-                .map_err(|v| format!("not run: {v}"))
-                .and_then(|s| {
-                    run_and_analyse(&s)
-                        .map(|o| o.summary)
-                        .map_err(|e| format!("failed: {e}"))
-                }),
+        .map(|&(kind, radius_m, speed_mps)| {
+            let row = RankRow {
+                geometry: kind,
+                radius_m,
+                speed_mps,
+                outcome: matched_scenario(plan, kind, radius_m, speed_mps)
+                    .map_err(|v| format!("not run: {v}"))
+                    .and_then(|s| {
+                        run_and_analyse(&s)
+                            .map(|o| o.summary)
+                            .map_err(|e| format!("failed: {e}"))
+                    }),
+            };
+            done();
+            row
         })
         .collect()
 }

@@ -97,17 +97,38 @@ pub fn mean_cv(values: &[f64]) -> (f64, f64) {
     (mean, var.sqrt() / mean.abs().max(1e-300))
 }
 
+/// The reports, in the order they are made, by file stem.
+pub const REPORTS: [&str; 5] = [
+    "paper",
+    "physics_vs_theory",
+    "kinematic_replay",
+    "slip_percentage",
+    "geometry_ranking",
+];
+
 /// Runs every report and writes them to `dir`; returns the files written.
 pub fn validate(dir: &Path, scenarios_dir: &Path, size: Size) -> Result<Vec<PathBuf>> {
+    validate_watched(dir, scenarios_dir, size, &mut |_| {})
+}
+
+/// As [`validate`], calling `starting` with each report's stem before it is made.
+pub fn validate_watched(
+    dir: &Path,
+    scenarios_dir: &Path,
+    size: Size,
+    starting: &mut dyn FnMut(&str),
+) -> Result<Vec<PathBuf>> {
+    starting(REPORTS[0]);
     let mut out = vec![paper::write_all(&dir.join("paper"))?];
-    let reports = [
-        physics::report(size)?,
-        replay::report(scenarios_dir, size)?,
-        slip::report(scenarios_dir, size)?,
-        ranking::report(scenarios_dir, size)?,
-    ];
-    for r in &reports {
-        out.push(r.write(dir)?);
+    for stem in &REPORTS[1..] {
+        starting(stem);
+        let report = match *stem {
+            "physics_vs_theory" => physics::report(size)?,
+            "kinematic_replay" => replay::report(scenarios_dir, size)?,
+            "slip_percentage" => slip::report(scenarios_dir, size)?,
+            _ => ranking::report(scenarios_dir, size)?,
+        };
+        out.push(report.write(dir)?);
     }
     Ok(out)
 }
