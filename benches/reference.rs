@@ -1,0 +1,122 @@
+//! The yardstick of the step loop's speed: a hand-written semi-implicit
+//! Euler integration of the same four-wheel car as
+//! `scenarios/paper_turn_ackermann.ron` (400 kg, 160 kg·m², L = 2 m, track
+//! 1.2 m, linear tyres of 7850 N/rad clamped at μF_z, μ = 0.8, rear drive,
+//! the slip floor v_min = 0.5 m/s, the friction circle, a P speed control),
+//! measured in the same process as cosim's batched rapier step
+//! (`batch/ackermann_x32`) so that the two can be compared as a ratio on a
+//! busy machine. It is a benchmark only, never the simulator: rapier
+//! integrates every vehicle cosim simulates.
+
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+
+const STEPS: u64 = 1000;
+
+/// State of the reference car: rear-axle-midpoint frame, CG velocity (m/s),
+/// yaw θ (rad) and yaw rate ω (rad/s).
+#[derive(Clone, Copy)]
+struct Car {
+    x: f64,
+    y: f64,
+    theta: f64,
+    vx: f64,
+    vy: f64,
+    omega: f64,
+}
+
+const M: f64 = 400.0;
+const IZ: f64 = 160.0;
+const L: f64 = 2.0;
+const HALF_TRACK: f64 = 0.6;
+const CG: f64 = 1.0;
+const C: f64 = 7850.0;
+const MU: f64 = 0.8;
+const VMIN: f64 = 0.5;
+const G: f64 = 9.81;
+
+fn step(car: &mut Car, gamma: f64, target_v: f64, dt: f64) {
+    let (s, c) = car.theta.sin_cos();
+    let fz = M * G / 4.0;
+    // Ackermann wheel angles (fl, fr), rear wheels straight.
+    let tg = gamma.tan();
+    let ack = |side: f64| (L * tg).atan2(L - side * HALF_TRACK * tg);
+    let wheels = [
+        (L, HALF_TRACK, ack(1.0), false),
+        (L, -HALF_TRACK, ack(-1.0), false),
+        (0.0, HALF_TRACK, 0.0, true),
+        (0.0, -HALF_TRACK, 0.0, true),
+    ];
+    // Speed of the rear-axle midpoint along the body.
+    let vr = (car.vx + car.omega * CG * s, car.vy - car.omega * CG * c);
+    let speed = (vr.0 * c + vr.1 * s).signum() * vr.0.hypot(vr.1);
+    let drive = (M * 2.0 * (target_v - speed)).clamp(-2000.0, 2000.0) / 2.0;
+    let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
+    for (wx, wy, delta, driven) in wheels {
+        // Wheel position relative to the CG, in the world.
+        let (rx, ry) = ((wx - CG) * c - wy * s, (wx - CG) * s + wy * c);
+        let (vx, vy) = (car.vx - car.omega * ry, car.vy + car.omega * rx);
+        let (sd, cd) = (car.theta + delta).sin_cos();
+        let (v_long, v_lat) = (vx * cd + vy * sd, -vx * sd + vy * cd);
+        let slip = v_lat.atan2(v_long.abs().max(VMIN));
+        let lat = -(C * slip).clamp(-MU * fz, MU * fz);
+        let long = if driven { drive } else { 0.0 };
+        let scale = (MU * fz / long.hypot(lat)).min(1.0);
+        let (fl, ft) = (long * scale, lat * scale);
+        let (wfx, wfy) = (fl * cd - ft * sd, fl * sd + ft * cd);
+        fx += wfx;
+        fy += wfy;
+        mz += rx * wfy - ry * wfx;
+    }
+    car.vx += fx / M * dt;
+    car.vy += fy / M * dt;
+    car.omega += mz / IZ * dt;
+    car.theta += car.omega * dt;
+    car.x += car.vx * dt;
+    car.y += car.vy * dt;
+}
+
+fn reference(c: &mut Criterion) {
+    let mut group = c.benchmark_group("reference");
+    group.throughput(Throughput::Elements(STEPS));
+    let gamma = (L / 3.0f64).atan();
+    group.bench_function("euler_ackermann", |b| {
+        b.iter(|| {
+            let mut car = Car {
+                x: 0.0,
+                y: -3.0,
+                theta: 0.0,
+                vx: 1.0,
+                vy: 0.0,
+                omega: 1.0 / 3.0,
+            };
+            for _ in 0..STEPS {
+                step(&mut car, gamma, 1.0, 1e-3);
+            }
+            std::hint::black_box((car.x, car.y))
+        })
+    });
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron");
+    let base = cosim::scenario::load(&path)
+        .expect("committed scenarios are valid")
+        .edited(|f| f.duration_s = STEPS as f64 * f.dt_s)
+        .expect("valid duration");
+    let runs: Vec<cosim::scenario::Scenario> = (0..32)
+        .map(|i| {
+            base.edited(|f| {
+                f.driver.speed = cosim::physics::driver::SpeedSpec::Constant(1.0 + 0.01 * i as f64)
+            })
+            .expect("valid speeds")
+        })
+        .collect();
+    let refs: Vec<&cosim::scenario::Scenario> = runs.iter().collect();
+    group.throughput(Throughput::Elements(32 * STEPS));
+    group.bench_function("rapier_ackermann_x32", |b| {
+        b.iter(|| std::hint::black_box(cosim::pipeline::simulate_batch(&refs)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, reference);
+criterion_main!(benches);
