@@ -370,3 +370,47 @@ fn diverged_run_keeps_a_partial_trace_and_exits_1() {
         "no result folder for a diverged run"
     );
 }
+
+/// The speed controller holds V = |v_r|, the speed of the rear-axle
+/// midpoint, at the commanded speed — not its component along the rear
+/// wheels, V cos α. A steady turn at 10 m/s on R = 20 m with soft tyres
+/// (15 kN/rad per tyre) runs at α = 6.4°: holding V cos α would make
+/// V = 10 / cos α, 1 − cos α = 6.2e-3 too fast. Measured: the steady mean V
+/// is 6.3e-7 relative below the command — the tail of the PI loop's
+/// critically damped approach (τ = 1 s) from the start, still in the mean
+/// from t = 15 s — bound 2e-6; the component along the wheels is V cos ᾱ to
+/// 6.3e-6 m/s (the mean of cos α against the cos of the mean α, and the
+/// error in V), bound 3e-5 m/s. Both bounds are 3000× below the old
+/// definition's error.
+#[test]
+fn speed_controller_holds_the_speed_not_its_component_along_the_wheels() {
+    let text = car(
+        "Radius(20.0)",
+        "Constant(10.0)",
+        "(x_m: 0.0, y_m: -20.0)",
+        30.0,
+    )
+    .replace("50000.0", "15000.0")
+    .replace("60000.0", "15000.0");
+    let trace = simulate(&scenario(&text)).unwrap();
+    assert_finite(&trace, "soft tyres");
+    let steady = cosim::analysis::steady_part(&trace.samples, 15.0);
+    let n = steady.len() as f64;
+    let v = steady.iter().map(|s| s.kin.v_mps).sum::<f64>() / n;
+    let v_along = steady.iter().map(|s| s.kin.v_along_mps).sum::<f64>() / n;
+    let alpha = steady.iter().map(|s| s.kin.alpha_rad).sum::<f64>() / n;
+    eprintln!(
+        "α = {:.3}°, V = {v:.9} m/s ({:.2e} relative), v_along − V cos α = {:.2e} m/s, 1 − cos α = {:.3e}",
+        alpha.to_degrees(),
+        (v - 10.0).abs() / 10.0,
+        v_along - 10.0 * alpha.cos(),
+        1.0 - alpha.cos()
+    );
+    assert!(alpha.to_degrees() > 5.0, "α = {}° is not sizeable", alpha.to_degrees());
+    assert!((v - 10.0).abs() < 2e-6 * 10.0, "V = {v} m/s against 10 m/s");
+    assert!(
+        (v_along - 10.0 * alpha.cos()).abs() < 3e-5,
+        "v_along = {v_along} m/s against V cos α = {}",
+        10.0 * alpha.cos()
+    );
+}

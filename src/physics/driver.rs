@@ -50,7 +50,8 @@ fn yes() -> bool {
     true
 }
 
-/// Target speed of the rear-axle midpoint.
+/// Target speed of the rear-axle midpoint: its speed |v_r|, signed by the
+/// direction of travel along the rear wheels (see [`SpeedController`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum SpeedSpec {
@@ -257,6 +258,11 @@ impl SteeringCommand {
 /// the target's acceleration, gains expressed as accelerations so that they
 /// suit any mass: F = m (a_target + k_p e + k_i ∫e), clamped to the
 /// drive-force limit, with the integral frozen while saturated (anti-windup).
+///
+/// The controlled speed is V = |v_r|, the magnitude of the rear-axle-midpoint
+/// velocity, with the sign of its component along the rear wheel direction
+/// (negative reversing): in a steady turn V equals the target, not
+/// V cos α (the component along the wheels).
 #[derive(Debug, Clone)]
 pub struct SpeedController {
     /// Proportional gain (1/s), default 2.
@@ -278,7 +284,7 @@ impl Default for SpeedController {
 
 impl SpeedController {
     /// Drive force (N) towards `target` (speed m/s, acceleration m/s²) from
-    /// speed `v_mps` over a step of `dt_s`.
+    /// the signed speed `v_mps` over a step of `dt_s`.
     pub fn force_n(
         &mut self,
         target: (f64, f64),

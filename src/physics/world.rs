@@ -218,7 +218,12 @@ impl Vehicle {
             }
             _ => Vector::new(rot_r.re, rot_r.im),
         };
+        // The controlled speed: V = |v_r|, the speed of the rear-axle
+        // midpoint, signed by its component along the rear wheel direction
+        // (negative reversing). v_along alone would be V cos α, so holding it
+        // would drive a turn at V = V_target / cos α.
         let v_along = v_r.dot(rear_dir);
+        let v_signed = v_r.length().copysign(v_along);
 
         // Driver: steering command through the actuator's rate limit and lock.
         let lock = self.spec.max_steering_deg.to_radians();
@@ -248,11 +253,11 @@ impl Vehicle {
             }
         }
 
-        // Speed control of the rear-axle midpoint.
+        // Speed control of the rear-axle midpoint: V (signed) to the target.
         let target = self.target_speed();
         let drive = self.controller.force_n(
             target,
-            v_along,
+            v_signed,
             self.mass_kg,
             self.spec.max_drive_force_n,
             self.dt_s,
