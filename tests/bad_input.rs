@@ -350,12 +350,12 @@ fn targeted_messages() {
         (
             "dt_s: 0.001,",
             "dt_s: -0.001,",
-            "dt_s = -0.001 is outside its valid range (0, 0.05] s",
+            "dt_s = -0.001 is outside its valid range [0.00001, 0.05] s",
         ),
         (
             "dt_s: 0.001,",
             "dt_s: 0.02,",
-            "dt_s = 0.02 is too large for stable tyre dynamics: valid range (0, 0.008",
+            "dt_s = 0.02 is too large for stable tyre dynamics: valid range [0.00001, 0.008",
         ),
         (
             "Radius(15.0)",
@@ -451,5 +451,83 @@ fn sigkill_mid_run_keeps_the_earlier_result() {
                 "{f} missing after a kill at {delay_ms} ms"
             );
         }
+    }
+}
+
+/// The time step has a physical floor and the run a step cap: `dt_s: 1e-300`
+/// once passed the check as 18446744073709551615 steps and never ended.
+/// dt_s must lie in [1e-5, 0.05] s, duration_s / dt_s in [1, 1e8] steps,
+/// output_interval_s in [dt_s, duration_s]; for every scenario that passes,
+/// steps() and output_stride() are in [1, 1e8] and [1, steps()].
+#[test]
+fn time_step_floor_and_step_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron"),
+    )
+    .unwrap();
+    let with = |duration: &str, dt: &str, interval: &str| {
+        base.replace("duration_s: 18.85", &format!("duration_s: {duration}"))
+            .replace("dt_s: 0.001", &format!("dt_s: {dt}"))
+            .replace(
+                "output_interval_s: 0.01",
+                &format!("output_interval_s: {interval}"),
+            )
+    };
+    let refused = [
+        (
+            with("18.85", "1e-300", "0.01"),
+            "dt_s",
+            "dt_s = 1e-300 is outside its valid range [0.00001, 0.05] s",
+        ),
+        (
+            with("18.85", "0.0000099", "0.01"),
+            "dt_s",
+            "dt_s = 9.9e-6 is outside its valid range [0.00001, 0.05] s",
+        ),
+        (
+            with("1001.0", "0.00001", "0.01"),
+            "duration_s",
+            "duration_s / dt_s = 1001 / 0.00001 = 100100000 steps is outside its valid range [1, 100000000] steps",
+        ),
+        (
+            with("18.85", "0.001", "0.0005"),
+            "output_interval_s",
+            "output_interval_s = 0.0005 is outside its valid range [0.001, 18.85] s",
+        ),
+        (
+            with("18.85", "0.001", "20.0"),
+            "output_interval_s",
+            "output_interval_s = 20 is outside its valid range [0.001, 18.85] s",
+        ),
+    ];
+    for (text, field, expected) in refused {
+        let path = dir.path().join("bad.ron");
+        std::fs::write(&path, &text).unwrap();
+        let msg = check_fails(&path);
+        assert!(msg.contains(expected), "{field}: {msg}");
+        assert_eq!(msg.trim().lines().count(), 1, "{msg}");
+        // `run` refuses it at once instead of stepping forever.
+        cosim()
+            .arg("run")
+            .arg(&path)
+            .arg("-o")
+            .arg(dir.path())
+            .timeout(std::time::Duration::from_secs(10))
+            .assert()
+            .code(2);
+    }
+    // The extremes that pass: the counts are in range and neither is 0.
+    for (duration, dt, interval, steps, stride) in [
+        ("999.0", "0.00001", "0.00001", 99_900_000, 1),
+        ("999.0", "0.00001", "999.0", 99_900_000, 99_900_000),
+        ("0.00001", "0.00001", "0.00001", 1, 1),
+        ("86400.0", "0.001", "86400.0", 86_400_000, 86_400_000),
+        ("0.002", "0.002", "0.002", 1, 1),
+    ] {
+        let s = cosim::scenario::parse(&with(duration, dt, interval))
+            .unwrap_or_else(|e| panic!("{duration} / {dt}: {e:?}"));
+        assert_eq!(s.steps(), steps, "{duration} / {dt}");
+        assert_eq!(s.output_stride(), stride, "{duration} / {dt} / {interval}");
     }
 }

@@ -406,7 +406,11 @@ fn speed_controller_holds_the_speed_not_its_component_along_the_wheels() {
         v_along - 10.0 * alpha.cos(),
         1.0 - alpha.cos()
     );
-    assert!(alpha.to_degrees() > 5.0, "α = {}° is not sizeable", alpha.to_degrees());
+    assert!(
+        alpha.to_degrees() > 5.0,
+        "α = {}° is not sizeable",
+        alpha.to_degrees()
+    );
     assert!((v - 10.0).abs() < 2e-6 * 10.0, "V = {v} m/s against 10 m/s");
     assert!(
         (v_along - 10.0 * alpha.cos()).abs() < 3e-5,

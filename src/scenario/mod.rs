@@ -21,6 +21,14 @@ use locate::FieldPositions;
 /// Largest scenario file accepted (bytes): scenarios are hand-written text.
 pub const MAX_FILE_BYTES: usize = 1 << 20;
 
+/// Smallest time step accepted (s).
+pub const MIN_DT_S: f64 = 1e-5;
+
+/// Largest number of steps of a run, `duration_s / dt_s`: a `cosim run` of
+/// 1e8 steps takes about 10 minutes (two passes at ~0.3 M steps/s, release
+/// build), and a day at the default dt_s = 1 ms is 8.64e7 steps.
+pub const MAX_STEPS: f64 = 1e8;
+
 /// A scenario as written in its file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -30,7 +38,8 @@ pub struct Scenario {
     /// Simulated time (s), default 60.
     #[serde(default = "defaults::duration")]
     pub duration_s: f64,
-    /// Time step (s), default 0.001.
+    /// Time step (s), default 0.001; in [`MIN_DT_S`, 0.05], with
+    /// duration_s / dt_s at most [`MAX_STEPS`].
     #[serde(default = "defaults::dt")]
     pub dt_s: f64,
     /// rapier sub-steps per step, default 4.
@@ -231,11 +240,23 @@ impl Checker {
         let ok = value.is_finite() && if lo_open { value > lo } else { value >= lo } && value <= hi;
         if !ok {
             let open = if lo_open { "(" } else { "[" };
+            let value = number(value);
             self.fail(
                 path,
                 format!("{path} = {value} is outside its valid range {open}{lo}, {hi}]{unit}"),
             );
         }
+    }
+}
+
+/// A value for a message: as written for ordinary magnitudes, in exponent
+/// form for tiny and huge ones (`1e-300`, not 300 zeros).
+fn number(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-5..1e15).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -260,7 +281,21 @@ impl Scenario {
             );
         }
         c.range("duration_s", self.duration_s, 0.0, true, 86_400.0, " s");
-        c.range("dt_s", self.dt_s, 0.0, true, 0.05, " s");
+        // Below 10 µs rapier's f64 sub-steps gain nothing (the tyre time
+        // constants are ≥ 0.1 ms) and a simulated minute costs > 6 M steps.
+        c.range("dt_s", self.dt_s, MIN_DT_S, false, 0.05, " s");
+        let steps = self.duration_s / self.dt_s;
+        if c.out.is_empty() && !(1.0..=MAX_STEPS).contains(&steps) {
+            c.fail(
+                "duration_s",
+                format!(
+                    "duration_s / dt_s = {} / {} = {} steps is outside its valid range [1, {MAX_STEPS}] steps (raise dt_s or shorten duration_s)",
+                    number(self.duration_s),
+                    number(self.dt_s),
+                    if steps >= 1.0 { format!("{steps:.0}") } else { number(steps) }
+                ),
+            );
+        }
         if !(1..=16).contains(&self.substeps) {
             c.fail(
                 "substeps",
@@ -308,7 +343,7 @@ impl Scenario {
                 c.fail(
                     "dt_s",
                     format!(
-                        "dt_s = {} is too large for stable tyre dynamics: valid range (0, {tau:.6}] s, the fastest tyre time constant m·v_min/C_α at vehicle.min_slip_speed_mps (lower dt_s or raise min_slip_speed_mps)",
+                        "dt_s = {} is too large for stable tyre dynamics: valid range [{MIN_DT_S}, {tau:.6}] s, the fastest tyre time constant m·v_min/C_α at vehicle.min_slip_speed_mps (lower dt_s or raise min_slip_speed_mps)",
                         self.dt_s
                     ),
                 );
@@ -685,14 +720,15 @@ impl Scenario {
         .max(0.0)
     }
 
-    /// Steps between trace rows.
+    /// Steps between trace rows: in [1, steps] for a checked scenario
+    /// (dt_s ≤ output_interval_s ≤ duration_s).
     pub fn output_stride(&self) -> usize {
-        ((self.output_interval_s / self.dt_s).round() as usize).max(1)
+        ((self.output_interval_s / self.dt_s).round() as usize).clamp(1, self.steps() as usize)
     }
 
-    /// Number of steps of the run.
+    /// Number of steps of the run: in [1, `MAX_STEPS`] for a checked scenario.
     pub fn steps(&self) -> u64 {
-        (self.duration_s / self.dt_s).round() as u64
+        ((self.duration_s / self.dt_s).round() as u64).clamp(1, MAX_STEPS as u64)
     }
 
     /// Builds the terrain (patches already checked).
