@@ -6,51 +6,13 @@
 
 mod common;
 
-use common::{check_fails, cosim, scenario_files};
+use common::{check_fails, cosim, numbers, scenario_files};
 
 use std::path::Path;
 use std::process::Command as Std;
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-/// Byte ranges of the numeric literals of a RON text, outside comments and strings.
-fn numbers(text: &str) -> Vec<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        match b[i] {
-            b'/' if b.get(i + 1) == Some(&b'/') => {
-                while i < b.len() && b[i] != b'\n' {
-                    i += 1;
-                }
-            }
-            b'"' => {
-                i += 1;
-                while i < b.len() && b[i] != b'"' {
-                    i += 1;
-                }
-                i += 1;
-            }
-            c if c.is_ascii_digit()
-                || (c == b'-' && b.get(i + 1).is_some_and(|d| d.is_ascii_digit())) =>
-            {
-                let prev_ident = i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_');
-                let start = i;
-                i += 1;
-                while i < b.len() && (b[i].is_ascii_digit() || b"._eE+-".contains(&b[i])) {
-                    i += 1;
-                }
-                if !prev_ident {
-                    out.push((start, i));
-                }
-            }
-            _ => i += 1,
-        }
-    }
-    out
-}
 
 /// Which bytes are code (not inside a comment or a string).
 fn code_mask(text: &str) -> Vec<bool> {
