@@ -1,12 +1,14 @@
 //! Bad scenarios: every mutation of every committed scenario is either a
 //! valid scenario or exactly one located message — never a panic.
 //!
-//! The default run takes a fast subset (400 cases); the full suite of
-//! 12 000 cases is `cargo test --release --test bad_input -- --ignored`.
+//! The default run takes 12 000 cases through the library (valid mutants
+//! also step 2 s) and 3 000 through `cosim check`, about 20 s in the test
+//! profile; the full suite of 120 000 library cases is
+//! `cargo test --release --test bad_input -- --ignored`.
 
 mod common;
 
-use common::{check_fails, cosim, numbers, scenario_files};
+use common::{assert_located, check_fails, cosim, numbers, scenario_files};
 
 use std::path::Path;
 use std::process::Command as Std;
@@ -235,40 +237,72 @@ fn mutate(text: &str, rng: &mut StdRng) -> (Vec<u8>, Expect, String) {
     }
 }
 
-fn check_case(path: &Path, expect: Expect, what: &str) {
+/// How many mutants of a fuzz run were valid and how many refused.
+#[derive(Debug, Default)]
+struct Counts {
+    valid: usize,
+    refused: usize,
+}
+
+/// Through the library: `load` must not panic; a valid mutant must also
+/// step `steps` times without a panic; a refusal is one located line.
+fn check_case(path: &Path, expect: Expect, what: &str, steps: usize, counts: &mut Counts) {
     let result = std::panic::catch_unwind(|| cosim::scenario::load(path));
     let result = result.unwrap_or_else(|_| panic!("panic on mutation {what}"));
     match result {
         Ok(s) => {
+            counts.valid += 1;
             assert_eq!(expect, Expect::Either, "mutation {what} was accepted");
-            // A valid mutant must also step without a panic.
-            let mut sim = cosim::simulate::build(&s);
-            for _ in 0..50 {
-                if sim.step().is_err() {
-                    break;
+            let stepped = std::panic::catch_unwind(|| {
+                let mut sim = cosim::simulate::build(&s);
+                for _ in 0..steps {
+                    if sim.step().is_err() {
+                        break;
+                    }
                 }
-            }
+            });
+            assert!(stepped.is_ok(), "panic stepping mutation {what}");
         }
         Err(e) => {
-            let msg = e.to_string();
-            let prefix = format!("{}:", path.display());
-            assert!(msg.starts_with(&prefix), "mutation {what}: {msg}");
-            let rest: Vec<&str> = msg[prefix.len()..].splitn(3, ':').collect();
-            assert!(
-                rest.len() == 3
-                    && rest[0].parse::<usize>().is_ok()
-                    && rest[1].parse::<usize>().is_ok(),
-                "mutation {what}: no LINE:COL in {msg}"
-            );
-            assert!(
-                !msg.contains('\n'),
-                "mutation {what}: more than one line: {msg}"
-            );
+            counts.refused += 1;
+            assert_located(&e.to_string(), path, &format!("mutation {what}"));
         }
     }
 }
 
-fn fuzz(cases: usize, seed: u64) {
+/// Through the binary: `cosim check` exits 0 or 2 (never 101, never hangs),
+/// 2 for every mutant that must be refused, with one located line.
+fn check_case_binary(path: &Path, expect: Expect, what: &str, counts: &mut Counts) {
+    let out = cosim()
+        .arg("check")
+        .arg(path)
+        .timeout(std::time::Duration::from_secs(10))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => {
+            counts.valid += 1;
+            assert_eq!(expect, Expect::Either, "mutation {what} was accepted");
+        }
+        Some(2) => {
+            counts.refused += 1;
+            let line = stderr.trim_end();
+            let msg = line.strip_prefix("error: ").unwrap_or(line);
+            assert_located(msg, path, &format!("mutation {what}"));
+        }
+        other => panic!("mutation {what}: exit {other:?} (None: timeout or signal): {stderr}"),
+    }
+}
+
+/// Where the mutants go: the library (stepping valid ones) or the binary.
+#[derive(Clone, Copy)]
+enum Through {
+    Library { steps: usize },
+    Binary,
+}
+
+fn fuzz(cases: usize, seed: u64, through: Through) -> Counts {
     let dir = tempfile::tempdir().unwrap();
     let texts: Vec<String> = scenario_files()
         .iter()
@@ -276,23 +310,48 @@ fn fuzz(cases: usize, seed: u64) {
         .collect();
     let mut rng = StdRng::seed_from_u64(seed);
     let path = dir.path().join("mutant.ron");
+    let mut counts = Counts::default();
+    let t0 = std::time::Instant::now();
     for i in 0..cases {
         let text = &texts[i % texts.len()];
         let (bytes, expect, what) = mutate(text, &mut rng);
         std::fs::write(&path, &bytes).unwrap();
-        check_case(&path, expect, &format!("#{i} ({what})"));
+        let what = format!("#{i} ({what})");
+        match through {
+            Through::Library { steps } => check_case(&path, expect, &what, steps, &mut counts),
+            Through::Binary => check_case_binary(&path, expect, &what, &mut counts),
+        }
     }
+    eprintln!(
+        "{cases} cases: {} valid, {} refused, in {:.1} s",
+        counts.valid,
+        counts.refused,
+        t0.elapsed().as_secs_f64()
+    );
+    counts
 }
 
+/// 12 000 mutants through `scenario::load`; the 1 070 valid ones (9 %)
+/// step 2 000 steps (2 s). Measured on the 2-core machine, test profile:
+/// 13.5 s (the old default of 400 cases at 50 steps: 0.3 s).
 #[test]
-fn mutated_scenarios_fast_subset() {
-    fuzz(400, 1);
+fn mutated_scenarios_through_the_library() {
+    fuzz(12_000, 1, Through::Library { steps: 2_000 });
 }
 
+/// 3 000 mutants through `cosim check` (exit codes and the printed line as
+/// a user sees them; 269 valid). Measured: 6.7 s, 2.2 ms a process.
 #[test]
-#[ignore = "12 000 cases: run with --ignored"]
+fn mutated_scenarios_through_the_binary() {
+    fuzz(3_000, 3, Through::Binary);
+}
+
+/// 120 000 library mutants (10 819 valid), valid ones stepping 500 steps.
+/// Measured: 62 s in the release profile.
+#[test]
+#[ignore = "120 000 cases: run with --ignored"]
 fn mutated_scenarios_full() {
-    fuzz(12_000, 2);
+    fuzz(120_000, 2, Through::Library { steps: 500 });
 }
 
 /// The messages name the field and its valid range, at its line and column.

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{cosim, numbers, scenario_files};
+use common::{assert_located, cosim, numbers, scenario_files};
 
 use std::path::Path;
 use std::time::Duration;
@@ -43,22 +43,10 @@ fn has_non_finite(text: &str) -> bool {
     })
 }
 
-/// An exit-2 stderr must be one line `error: FILE:LINE:COL: message`.
-fn assert_located(stderr: &str, file: &Path, what: &str) {
+/// The binary's stderr without its `error: ` prefix.
+fn error_line(stderr: &str) -> &str {
     let line = stderr.trim_end();
-    assert!(!line.contains('\n'), "{what}: more than one line: {stderr}");
-    let rest = line
-        .strip_prefix("error: ")
-        .and_then(|l| l.strip_prefix(&format!("{}:", file.display())))
-        .unwrap_or_else(|| panic!("{what}: not FILE:LINE:COL: {stderr}"));
-    let parts: Vec<&str> = rest.splitn(3, ':').collect();
-    assert!(
-        parts.len() == 3
-            && parts[0].parse::<usize>().is_ok()
-            && parts[1].parse::<usize>().is_ok()
-            && parts[2].starts_with(' '),
-        "{what}: no LINE:COL: in {stderr}"
-    );
+    line.strip_prefix("error: ").unwrap_or(line)
 }
 
 /// Every file under `dir`, recursively.
@@ -100,7 +88,7 @@ fn case(path: &Path, out: &Path, what: &str, tally: &mut Tally) {
     let stderr = String::from_utf8_lossy(&check.stderr);
     match check.status.code() {
         Some(0) => tally.valid += 1,
-        Some(2) => assert_located(&stderr, path, &format!("check {what}")),
+        Some(2) => assert_located(error_line(&stderr), path, &format!("check {what}")),
         other => panic!("check {what}: exit {other:?} (None: timeout or signal): {stderr}"),
     }
     // A valid mutant that would step for long runs its first RUN_STEPS steps.
@@ -131,7 +119,9 @@ fn case(path: &Path, out: &Path, what: &str, tally: &mut Tally) {
     match (check.status.code(), run.status.code()) {
         (Some(0), Some(0)) => tally.ran += 1,
         (Some(0), Some(1)) => tally.diverged += 1,
-        (Some(2), Some(2)) => assert_located(&stderr, &run_path, &format!("run {what}")),
+        (Some(2), Some(2)) => {
+            assert_located(error_line(&stderr), &run_path, &format!("run {what}"))
+        }
         (c, r) => panic!(
             "run {what}: exit {r:?} after check exit {c:?} (None: timeout or signal): {stderr}"
         ),

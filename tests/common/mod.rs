@@ -144,3 +144,19 @@ pub fn numbers(text: &str) -> Vec<(usize, usize)> {
     }
     out
 }
+
+/// A refusal must be one line `FILE:LINE:COL: message`.
+pub fn assert_located(msg: &str, file: &std::path::Path, what: &str) {
+    assert!(!msg.contains('\n'), "{what}: more than one line: {msg}");
+    let rest = msg
+        .strip_prefix(&format!("{}:", file.display()))
+        .unwrap_or_else(|| panic!("{what}: not FILE:LINE:COL: {msg}"));
+    let parts: Vec<&str> = rest.splitn(3, ':').collect();
+    assert!(
+        parts.len() == 3
+            && parts[0].parse::<usize>().is_ok()
+            && parts[1].parse::<usize>().is_ok()
+            && parts[2].starts_with(' '),
+        "{what}: no LINE:COL: in {msg}"
+    );
+}
