@@ -25,13 +25,46 @@ fn every_scenario_checks() {
     }
 }
 
-/// Every scenario runs, writes its folder, and meets the co-simulation
-/// acceptance: the replay of the measured slip through eq. (1)/(3)/(5)
-/// reproduces the physics path to 0.1 % of the distance travelled, and in a
-/// steady turn PER measured and PER predicted from the measured mean slip
-/// agree to 1e-3.
+/// Replay bound per scenario (fraction of the distance travelled): five to
+/// ten times what each measures. The replay integrates eq. (1)/(3)/(5) by RK4
+/// from the trace's samples (every 10–20 ms, inputs linear in between); what
+/// it misses is that sampling and integration error, largest where α and β
+/// change fastest (the RS hinge's oscillation, the patch transitions).
+const REPLAY_BOUNDS: [(&str, f64, f64); 5] = [
+    // (scenario, measured final error / distance, bound)
+    ("mine_turn", 1.23e-5, 5e-5),
+    ("paper_turn_ackermann", 3.6e-7, 2e-6),
+    ("paper_turn_articulated", 4.04e-5, 1.5e-4),
+    ("paper_turn_explicit", 2.3e-7, 2e-6),
+    ("patch_crossing", 7.7e-6, 4e-5),
+];
+
+/// PER measured (1 − R_measured/R_ideal, R_measured = mean V / mean θ̇)
+/// against PER predicted from the mean γ, α, β, per steady-turn scenario:
+/// (scenario, measured |difference|, bound). summary.csv prints 9 decimals,
+/// so two values agree at best to 1e-9.
+const PER_BOUNDS: [(&str, f64, f64); 4] = [
+    ("mine_turn", 9.2e-7, 5e-6),
+    ("paper_turn_ackermann", 0.0, 5e-9),
+    ("paper_turn_articulated", 4.3e-6, 2e-5),
+    ("paper_turn_explicit", 0.0, 5e-9),
+];
+
+/// Every scenario runs, writes its folder and its trace holds no NaN or inf;
+/// and it passes two integration-consistency checks. Both are identities
+/// (they hold by construction up to integration error) given cosim's slip
+/// definitions — geometric angles at the axle midpoints make eq. (1), (3),
+/// (5) exact rigid-body kinematics — so they test the bookkeeping of the
+/// sensors, the trace and the replay, not the paper's slip model:
+///
+/// * the replay of the measured V, γ, γ̇, α, β through eq. (1)/(3)/(5) ends
+///   within [`REPLAY_BOUNDS`] of the physics path;
+/// * in a steady turn PER measured equals PER predicted from the mean slip
+///   ([`PER_BOUNDS`]); the difference is how far the means of a not quite
+///   steady turn (patches under mine_turn, the RS hinge's compliance) are
+///   from one steady state.
 #[test]
-fn every_scenario_runs_and_its_replay_reproduces_the_physics() {
+fn every_scenario_runs_and_passes_the_integration_consistency_checks() {
     let out = tempfile::tempdir().unwrap();
     for f in scenario_files() {
         cosim()
@@ -60,15 +93,19 @@ fn every_scenario_runs_and_its_replay_reproduces_the_physics() {
                 .unwrap_or_else(|_| panic!("{name}: {k} = {:?}", s[k]))
         };
         let ratio = num("replay_final_error_m") / num("distance_m");
+        let (_, _, bound) = REPLAY_BOUNDS
+            .iter()
+            .find(|b| b.0 == name)
+            .unwrap_or_else(|| panic!("{name}: no replay bound; measure one"));
         assert!(
-            ratio < 1e-3,
-            "{name}: replay error {ratio:.2e} of the distance"
+            ratio < *bound,
+            "{name}: replay error {ratio:.2e} of the distance (bound {bound:e})"
         );
-        if name.starts_with("paper_turn") || name == "mine_turn" {
+        if let Some((_, _, bound)) = PER_BOUNDS.iter().find(|b| b.0 == name) {
             let (m, p) = (num("per_measured"), num("per_predicted"));
             assert!(
-                (m - p).abs() < 1e-3,
-                "{name}: PER measured {m} vs predicted {p}"
+                (m - p).abs() < *bound,
+                "{name}: PER measured {m} vs predicted {p} (bound {bound:e})"
             );
         }
         let trace = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
@@ -184,7 +221,8 @@ fn per_command() {
         .unwrap()
         .parse()
         .unwrap();
-    assert!((per - expected).abs() < 1e-8, "{per} vs {expected}");
+    // Printed to 9 decimals: measured 3.0e-10 off the full-precision value.
+    assert!((per - expected).abs() < 1e-9, "{per} vs {expected}");
 
     // k_β − k_α = 1: sin(γ + α − β) = 0 at every γ.
     cosim()

@@ -54,8 +54,19 @@ fn column(summary: &str, name: &str) -> f64 {
 /// The §5.2 Ackermann turn for 6 minutes and for 1 hour (191 laps), trace
 /// every 50 ms. Held in memory, the hour's 72 000 samples would take about
 /// 30 MB more than the 6 minutes' 7 200; streamed, the peak memory of the two
-/// must differ by less than 8 MB. At the end of the hour the replay of the
-/// measured slip is still within 0.1 % of the distance travelled.
+/// must differ by less than 8 MB (measured: 1.8 MB and 4.0 MB more for the
+/// hour in two runs, allocator and page noise; the bound sits between that
+/// and the 30 MB of an in-memory trace).
+///
+/// The distance is V·t = 3600 m less the start-up: measured 3599.858 m (the
+/// slip builds up from the ideal initial state and the speed controller
+/// catches up), bound ±0.3 m.
+///
+/// At the end of the hour the replay of the measured slip is still on the
+/// physics path: an integration-consistency check (an identity: eq. (1)
+/// holds by construction for cosim's slip angles, up to integration error),
+/// that the error does not accumulate over 191 laps. Measured 2.62e-4 m
+/// after 3600 m (7e-8); bound 1e-3 m.
 #[test]
 fn one_hour_run_has_flat_memory_and_a_consistent_replay() {
     let dir = tempfile::tempdir().unwrap();
@@ -86,10 +97,7 @@ fn one_hour_run_has_flat_memory_and_a_consistent_replay() {
     );
     let distance = column(&summary, "distance_m");
     let replay = column(&summary, "replay_final_error_m");
-    assert!(distance > 3500.0, "distance {distance} m");
-    assert!(
-        replay < 1e-3 * distance,
-        "replay error {replay} m after {distance} m"
-    );
-    eprintln!("peak RSS: {peak_short} kB (6 min), {peak_long} kB (1 h); replay error {replay:.3e} m over {distance:.0} m");
+    assert!((distance - 3600.0).abs() < 0.3, "distance {distance} m");
+    assert!(replay < 1e-3, "replay error {replay} m after {distance} m");
+    eprintln!("peak RSS: {peak_short} kB (6 min), {peak_long} kB (1 h); replay error {replay:.3e} m over {distance:.6} m");
 }

@@ -35,7 +35,11 @@ fn car(steering: &str, speed: &str, start: &str, duration_s: f64) -> String {
 /// leaves a creep of a few mm/s — measured: 4 mm/s of reverse creep 1 s
 /// after the stop, where α reads 180° — that decays monotonically. The test
 /// asserts that decay (no sign change of dv/dt from 1.5 s after the stop,
-/// sampled every 0.1 s) and a residual below 0.5 mm/s after 8 s.
+/// sampled every 0.1 s; measured: every 0.1 s step falls by at least
+/// 2.9e-6 m/s, the 1e-9 m/s allowance is for rounding) and a residual below
+/// 0.3 mm/s after 8 s (measured 0.031 mm/s). The top speed overshoots the
+/// 3 m/s of the profile by 3.4 mm/s (the PI loop at the ramp's end); bound
+/// 20 mm/s.
 #[test]
 fn start_from_rest_and_stop_to_rest_without_chatter() {
     let text = car(
@@ -69,7 +73,7 @@ fn start_from_rest_and_stop_to_rest_without_chatter() {
         .iter()
         .map(|s| s.kin.v_mps)
         .fold(0.0, f64::max);
-    assert!((moving_max - 3.0).abs() < 0.15, "reached {moving_max} m/s");
+    assert!((moving_max - 3.0).abs() < 0.02, "reached {moving_max} m/s");
     let stopped: Vec<(f64, f64)> = trace
         .samples
         .iter()
@@ -86,13 +90,13 @@ fn start_from_rest_and_stop_to_rest_without_chatter() {
         );
     }
     let last = stopped.last().unwrap().1;
-    assert!(last < 5e-4, "still moving at {last} m/s 8 s after the stop");
+    assert!(last < 3e-4, "still moving at {last} m/s 8 s after the stop");
 }
 
 /// Pure pursuit keeps the rear axle on a 20 m circle at 5 m/s: after the
-/// first half lap the distance from the circle stays below 0.15 m. (Pure
-/// pursuit from the rear axle has a small steady offset, of order
-/// L_d²/(8R) = 0.1 m at L_d = 4 m, plus the slip.)
+/// first half lap the distance from the circle stays below 0.1 m (measured
+/// 0.041 m). Pure pursuit from the rear axle has a small steady offset, at
+/// most of order L_d²/(8R) = 0.1 m at L_d = 4 m, plus the slip.
 #[test]
 fn pure_pursuit_follows_a_circle() {
     let text = car(
@@ -108,7 +112,7 @@ fn pure_pursuit_follows_a_circle() {
         .filter(|s| s.t_s > 12.0)
         .map(|s| (s.kin.x_m.hypot(s.kin.y_m) - 20.0).abs())
         .fold(0.0, f64::max);
-    assert!(worst < 0.15, "off the circle by {worst} m");
+    assert!(worst < 0.1, "off the circle by {worst} m");
 }
 
 fn assert_finite(trace: &cosim::simulate::Trace, what: &str) {
@@ -141,8 +145,13 @@ fn assert_finite(trace: &cosim::simulate::Trace, what: &str) {
 
 /// Reversing at 2 m/s on a 5° lock: the vehicle backs round a circle. With
 /// the paper's definitions the velocity points against the wheels, so α and β
-/// read about 180°; the replay still reproduces the path (eq. (1) with
-/// α ≈ π drives backwards), to 0.1 % of the distance.
+/// read about 180° (measured: α = π − 7.7e-4 rad; bound π − 5e-3). The speed
+/// controller holds V = 2 m/s signed negative: measured V − 2 = 7e-8 m/s
+/// (bound 5e-7) and v_along + 2 = 5.2e-7 m/s (V (1 − cos α) and the PI
+/// residual; bound 5e-6). The replay still reproduces the path (eq. (1)
+/// with α ≈ π drives backwards) — an integration-consistency check, an
+/// identity up to integration error: measured 1.29e-3 m over 40 m
+/// (3.2e-5), bound 1e-4 of the distance.
 #[test]
 fn reversing_backs_round_a_circle() {
     let text = car(
@@ -156,27 +165,35 @@ fn reversing_backs_round_a_circle() {
     assert_finite(&trace, "reversing");
     let last = trace.samples.last().unwrap();
     assert!(
-        (last.kin.v_along_mps + 2.0).abs() < 0.05,
+        (last.kin.v_mps - 2.0).abs() < 5e-7,
+        "V = {}",
+        last.kin.v_mps
+    );
+    assert!(
+        (last.kin.v_along_mps + 2.0).abs() < 5e-6,
         "v_along = {}",
         last.kin.v_along_mps
     );
     assert!(
-        last.kin.alpha_rad.abs() > 3.0,
+        std::f64::consts::PI - last.kin.alpha_rad.abs() < 5e-3,
         "α = {} rad while reversing",
         last.kin.alpha_rad
     );
     let a =
         cosim::analysis::analyse(&s.vehicle.geometry, &trace.samples, 10.0, None, None).unwrap();
     assert!(
-        a.replay.final_error_m() < 1e-3 * a.distance_m,
+        a.replay.final_error_m() < 1e-4 * a.distance_m,
         "replay {} m over {} m",
         a.replay.final_error_m(),
         a.distance_m
     );
 }
 
-/// Zero steering drives straight: no yaw, no slip (|α|, |β| < 1e-9 rad), and
-/// the PER is reported as undefined, not as NaN.
+/// Zero steering drives straight: no yaw, no slip, and the PER is reported
+/// as undefined, not as NaN. Measured: |α|, |β| = 1.1e-16 rad (one rounding
+/// of the heading against atan2 of the velocity; bound 1e-15), and after
+/// 50 m at 30° the path's slope is off tan 30° by 5.2e-13 (rounding over
+/// 10 000 steps; bound 5e-12).
 #[test]
 fn zero_steering_drives_straight() {
     let s = scenario(&car(
@@ -188,9 +205,9 @@ fn zero_steering_drives_straight() {
     let trace = simulate(&s).unwrap();
     assert_finite(&trace, "straight");
     let last = trace.samples.last().unwrap();
-    assert!(last.kin.alpha_rad.abs() < 1e-9 && last.kin.beta_rad.abs() < 1e-9);
+    assert!(last.kin.alpha_rad.abs() < 1e-15 && last.kin.beta_rad.abs() < 1e-15);
     assert!(
-        (last.kin.y_m / last.kin.x_m - 30f64.to_radians().tan()).abs() < 1e-9,
+        (last.kin.y_m / last.kin.x_m - 30f64.to_radians().tan()).abs() < 5e-12,
         "left its heading"
     );
     let a = cosim::analysis::analyse(&s.vehicle.geometry, &trace.samples, 5.0, None, None).unwrap();
@@ -198,7 +215,14 @@ fn zero_steering_drives_straight() {
 }
 
 /// Full lock (40°) at walking pace and μ = 0.05 at speed: finite throughout,
-/// the low-μ run saturates (|a_y| ≤ 1.02 μ g) and runs wide.
+/// the low-μ run saturates and runs wide.
+///
+/// Full lock: R = 3.130 m against the ideal L / tan 40° = 3.099 m (slip at
+/// 0.07 g); bound 0.05 m. Ice: |a_y| cannot exceed μ g — each tyre force is
+/// capped at μ F_z and ΣF_z = m g — so the bound is μ g itself, up to
+/// rounding (measured: 0.9996 μ g). The car asked for R = 50 m at 10 m/s
+/// ends 160 m from the centre (R ≥ V²/μg = 204 m once saturated); bound
+/// 120 m.
 #[test]
 fn full_lock_and_ice() {
     let lock = simulate(&scenario(&car(
@@ -214,8 +238,7 @@ fn full_lock_and_ice() {
         .last()
         .map(|s| s.kin.v_mps / s.kin.yaw_rate_radps)
         .unwrap();
-    // Ideal R = L / tan 40° = 3.10 m; slip at 0.07 g adds little.
-    assert!((r - 2.6 / 40f64.to_radians().tan()).abs() < 0.1, "R = {r}");
+    assert!((r - 2.6 / 40f64.to_radians().tan()).abs() < 0.05, "R = {r}");
 
     let ice = car(
         "Radius(50.0)",
@@ -229,10 +252,10 @@ fn full_lock_and_ice() {
     assert!(trace
         .samples
         .iter()
-        .all(|s| s.lat_accel_mps2.abs() <= 1.02 * 0.05 * 9.81));
+        .all(|s| s.lat_accel_mps2.abs() <= (1.0 + 1e-9) * 0.05 * 9.81));
     let last = trace.samples.last().unwrap();
     assert!(
-        last.kin.x_m.hypot(last.kin.y_m) > 60.0,
+        last.kin.x_m.hypot(last.kin.y_m) > 120.0,
         "does not run wide on μ = 0.05"
     );
 }
@@ -292,7 +315,8 @@ fn divergence_is_caught() {
 /// vertex): 40 m east, 45° corners, then north. The rear axle stays within
 /// 1 m of the path: pure pursuit cuts a corner of angle φ by about
 /// L_d (1 − cos(φ/2)) = 0.46 m at L_d = 6 m, and the 30°/s steering-rate
-/// limit adds an overshoot after each corner (measured in all: 0.85 m).
+/// limit adds an overshoot after each corner (measured in all: 0.85 m). In
+/// 25 s at 4 m/s it gets to y = 52.6 m on the last leg; bound 50 m.
 #[test]
 fn pure_pursuit_follows_a_polyline() {
     let points = [(0.0, 0.0), (40.0, 0.0), (60.0, 20.0), (60.0, 60.0)];
@@ -324,7 +348,7 @@ fn pure_pursuit_follows_a_polyline() {
     assert!(worst < 1.0, "off the polyline by {worst} m");
     let last = trace.samples.last().unwrap();
     assert!(
-        last.kin.y_m > 45.0,
+        last.kin.y_m > 50.0,
         "reached the last leg: y = {}",
         last.kin.y_m
     );
@@ -361,9 +385,10 @@ fn diverged_run_keeps_a_partial_trace_and_exits_1() {
     assert_eq!(cosim::cli::exit_code(&err), 1);
     let partial = std::fs::read_to_string(out.path().join("edge.partial-trace.csv")).unwrap();
     assert!(partial.starts_with("t_s,x_m,y_m,"));
-    // One row per 10 ms up to the fault, the last below the bound.
+    // One row per 10 ms up to the fault, the last below the bound: measured
+    // the fault at step 26 900 (26.9 s), 2690 rows.
     let rows = partial.lines().count() - 1;
-    assert!(rows > 2000, "{rows} rows kept");
+    assert!((2650..=2730).contains(&rows), "{rows} rows kept");
     assert!(!partial.contains("NaN") && !partial.contains("inf"));
     assert!(
         !out.path().join("edge").exists(),

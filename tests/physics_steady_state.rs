@@ -48,29 +48,46 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
-/// The issue's bounds: α and β within 2 % of theory, R within 1 %.
-fn assert_matches_theory(what: &str, st: &common::Steady, alpha: f64, beta: f64, radius_m: f64) {
-    assert!(
-        rel(st.alpha_rad, alpha) < 0.02,
-        "{what}: α {} vs {alpha}",
-        st.alpha_rad
+/// Relative bounds on α, β and R against theory. The issue asked for 2 %,
+/// 2 % and 1 %; each test sets its own from what it measures (its doc).
+struct Bounds {
+    alpha: f64,
+    beta: f64,
+    radius: f64,
+}
+
+fn assert_matches_theory(
+    what: &str,
+    st: &common::Steady,
+    (alpha, beta, radius_m): (f64, f64, f64),
+    bounds: Bounds,
+) {
+    let (ea, eb, er) = (
+        rel(st.alpha_rad, alpha),
+        rel(st.beta_rad, beta),
+        rel(st.radius_m(), radius_m),
     );
+    eprintln!("{what}: relative error α {ea:.2e}, β {eb:.2e}, R {er:.2e}");
+    assert!(ea < bounds.alpha, "{what}: α {} vs {alpha}", st.alpha_rad);
+    assert!(eb < bounds.beta, "{what}: β {} vs {beta}", st.beta_rad);
     assert!(
-        rel(st.beta_rad, beta) < 0.02,
-        "{what}: β {} vs {beta}",
-        st.beta_rad
-    );
-    assert!(
-        rel(st.radius_m(), radius_m) < 0.01,
+        er < bounds.radius,
         "{what}: R {} vs {radius_m}",
         st.radius_m()
     );
 }
 
 /// Ackermann against the linear bicycle model at three speeds, γ = 1.5°.
-/// Tolerances: 2 % on α and β and 1 % on R, the issue's bounds; the model's
-/// neglected terms (cos δ, the ±t/2 wheel positions, the drive force) are
-/// ~0.1 % here.
+/// What the model neglects (cos δ, the ±t/2 wheel positions, the drive
+/// force, the remaining transient) is measured at ≤ 7.6e-5 on α, ≤ 1.03e-4
+/// on β and ≤ 1.93e-4 on R (the largest of the three speeds); bounds 3e-4,
+/// 5e-4, 1e-3 (the issue's were 2 %, 2 %, 1 %).
+///
+/// Slip·R/V² is the same at every speed: measured to 8.1e-6 (α) and 2.6e-6
+/// (β) between neighbouring speeds; bound 5e-5. The log-log slope of α
+/// against V between 4 and 10 m/s is the theory's
+/// 2 − ln((L + 100K)/(L + 16K))/ln 2.5 = 1.9125 (α ∝ V²/R, R = (L + K V²)/γ):
+/// measured 1.91236, 1.4e-4 off; bound 1e-3.
 #[test]
 fn ackermann_matches_linear_bicycle_model() {
     let gamma = 1.5f64.to_radians();
@@ -97,26 +114,34 @@ fn ackermann_matches_linear_bicycle_model() {
         assert_matches_theory(
             &format!("AS at {v} m/s"),
             &st,
-            alpha_theory,
-            beta_theory,
-            r_theory,
+            (alpha_theory, beta_theory, r_theory),
+            Bounds {
+                alpha: 3e-4,
+                beta: 5e-4,
+                radius: 1e-3,
+            },
         );
         slips.push((v, st.alpha_rad, st.beta_rad, st.radius_m()));
     }
-    // Slip grows as V²/R: the ratio slip·R/V² is the same at every speed (1 %),
-    // and the log-log slope of slip against V is close to 2 (R grows only
-    // slightly with V at this small understeer).
+    // Slip grows as V²/R: the ratio slip·R/V² is the same at every speed,
+    // and the log-log slope of slip against V is the theory's (doc).
     for w in slips.windows(2) {
         let (v0, a0, b0, r0) = w[0];
         let (v1, a1, b1, r1) = w[1];
-        assert!(rel(a1 * r1 / (v1 * v1), a0 * r0 / (v0 * v0)) < 0.01);
-        assert!(rel(b1 * r1 / (v1 * v1), b0 * r0 / (v0 * v0)) < 0.01);
+        assert!(rel(a1 * r1 / (v1 * v1), a0 * r0 / (v0 * v0)) < 5e-5);
+        assert!(rel(b1 * r1 / (v1 * v1), b0 * r0 / (v0 * v0)) < 5e-5);
     }
     let slope = ((slips[2].1 / slips[0].1).ln()) / ((slips[2].0 / slips[0].0).ln());
-    assert!((slope - 2.0).abs() < 0.1, "log-log slope {slope}");
+    let theory = 2.0 - ((L + 100.0 * k) / (L + 16.0 * k)).ln() / 2.5f64.ln();
+    assert!(
+        (slope - theory).abs() < 1e-3,
+        "log-log slope {slope}, theory {theory}"
+    );
 }
 
-/// Explicit steering with the CG at mid-wheelbase against the derivation above.
+/// Explicit steering with the CG at mid-wheelbase against the derivation
+/// above. Measured: α 1.7e-5, β 2.4e-4, R 7.7e-5 relative; bounds 1e-4,
+/// 1e-3, 5e-4.
 #[test]
 fn explicit_matches_double_ackermann_theory() {
     let body = "body: (mass_kg: 1500.0, yaw_inertia_kgm2: 2500.0, cg_from_axle_m: 1.3),";
@@ -139,10 +164,22 @@ fn explicit_matches_double_ackermann_theory() {
     let f_r = M * ay * a / (L * gamma.cos());
     let k = (M / L) * (b / (2.0 * CF) - a / (2.0 * CR));
     let r_theory = (L + k * 64.0) / (2.0 * gamma);
-    assert_matches_theory("ES", &st, f_r / (2.0 * CR), f_f / (2.0 * CF), r_theory);
+    assert_matches_theory(
+        "ES",
+        &st,
+        (f_r / (2.0 * CR), f_f / (2.0 * CF), r_theory),
+        Bounds {
+            alpha: 1e-4,
+            beta: 1e-3,
+            radius: 5e-4,
+        },
+    );
 }
 
 /// Articulated steering against the two-frame derivation above, γ = 3°.
+/// Measured: α 2.7e-4, β 1.0e-6, R 1.3e-4 relative; bounds 1e-3, 1e-5,
+/// 1e-3. The actuator holds γ to 3.0e-3 relative (the hinge moment against
+/// the servo's 2e6 N·m/rad); bound 6e-3.
 #[test]
 fn articulated_matches_two_frame_theory() {
     let (m1, m2, c1, c2, l1, l2) = (800.0, 700.0, 0.4, 0.5, 1.3, 1.3);
@@ -164,7 +201,7 @@ fn articulated_matches_two_frame_theory() {
     let ay = st.lat_accel_mps2;
     assert!(ay <= 0.1 * 9.81);
     assert!(
-        rel(st.gamma_rad, gamma) < 0.01,
+        rel(st.gamma_rad, gamma) < 6e-3,
         "the actuator holds γ: {}",
         st.gamma_rad
     );
@@ -175,11 +212,21 @@ fn articulated_matches_two_frame_theory() {
     let f_r = mass * ay * (len - x) / len;
     let k = (mass / len) * (x / (2.0 * CF) - (len - x) / (2.0 * CR));
     let r_theory = (len + k * 49.0) / st.gamma_rad;
-    assert_matches_theory("RS", &st, f_r / (2.0 * CR), f_f / (2.0 * CF), r_theory);
+    assert_matches_theory(
+        "RS",
+        &st,
+        (f_r / (2.0 * CR), f_f / (2.0 * CF), r_theory),
+        Bounds {
+            alpha: 1e-3,
+            beta: 1e-5,
+            radius: 1e-3,
+        },
+    );
 }
 
-/// Halving dt changes the steady α, β and R by less than 0.5 % (the issue's
-/// bound), for each geometry.
+/// Halving dt (2 ms → 1 ms) changes the steady α, β and R of each geometry
+/// by at most 3.7e-6 relative (measured; ES α the largest, R 1.5e-7–1.0e-6);
+/// bound 2e-5 (the issue's was 0.5 %).
 #[test]
 fn time_step_convergence() {
     let rs_bodies = "front_frame: (mass_kg: 800.0, yaw_inertia_kgm2: 900.0, cg_from_axle_m: 0.4), rear_frame: (mass_kg: 700.0, yaw_inertia_kgm2: 800.0, cg_from_axle_m: 0.5), articulation: (stiffness_nm_per_rad: 2.0e6, damping_nms_per_rad: 1.0e5, max_torque_nm: 1.0e5),";
@@ -200,7 +247,7 @@ fn time_step_convergence() {
             ("radius", coarse.radius_m(), fine.radius_m()),
         ] {
             assert!(
-                rel(c, f) < 0.005,
+                rel(c, f) < 2e-5,
                 "{geometry}: {what} {c} at dt = 2 ms vs {f} at 1 ms"
             );
         }
@@ -208,10 +255,12 @@ fn time_step_convergence() {
 }
 
 /// Above the grip limit on μ = 0.2 the lateral acceleration never exceeds
-/// μ·g by more than 2 % (the tyre forces are capped at μ F_z; only the drive
-/// force's share and rounding can add to it), and the vehicle runs wide.
-/// Front drive: the driven axle saturates first, so the car ploughs on
-/// (understeer) instead of spinning as a rear-driven one does.
+/// μ·g — every tyre force, drive included, is capped at μ F_z, and
+/// ΣF_z = m g — up to rounding (measured 0.9999974 μ g at worst), and the
+/// vehicle runs wide. Front drive: the driven axle saturates first, so the
+/// car ploughs on (understeer) instead of spinning as a rear-driven one
+/// does. Steady: a_y = 0.99939 μ g (bound 0.995) on R = 72.4 m, 0.986 of
+/// V²/(μ g) (bound 0.95).
 #[test]
 fn saturation_caps_lateral_acceleration_and_runs_wide() {
     let text = linear_vehicle(
@@ -229,7 +278,7 @@ fn saturation_caps_lateral_acceleration_and_runs_wide() {
     let limit = 0.2 * 9.81;
     for (i, x) in trace.samples.iter().enumerate() {
         assert!(
-            x.lat_accel_mps2.abs() <= 1.02 * limit,
+            x.lat_accel_mps2.abs() <= (1.0 + 1e-9) * limit,
             "sample {i} (t = {} s): a_y = {}",
             x.t_s,
             x.lat_accel_mps2
@@ -237,14 +286,14 @@ fn saturation_caps_lateral_acceleration_and_runs_wide() {
     }
     let st = steady(&trace.samples, 15.0);
     // V²/R = 4.8 m/s² is asked for; at most μg = 1.96 m/s² is available, so
-    // the radius is at least V²/(1.02 μ g) ≈ 72 m.
+    // the radius is about V²/(μ g) = 73 m.
     assert!(
-        st.radius_m() > 2.0 * 30.0,
+        st.radius_m() > 0.95 * 144.0 / limit,
         "R = {} m does not run wide",
         st.radius_m()
     );
     assert!(
-        st.lat_accel_mps2 > 0.9 * limit,
+        st.lat_accel_mps2 > 0.995 * limit,
         "saturated: a_y = {}",
         st.lat_accel_mps2
     );

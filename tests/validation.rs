@@ -7,6 +7,10 @@
 //! exactly; keys.csv rounds to 1e-9 absolute, and 1e-6 relative leaves room
 //! for libm differences between machines while any change to the physics,
 //! the analysis or a report's parameters moves the keys by far more.
+//! Measured on the machine that wrote keys.csv: every key equal, difference
+//! 0 — so this bound is an allowance for other machines, not a measured
+//! error (the speed-controller fix of the commit that regenerated the
+//! reports moved the first key by 6e-5 relative, 60× this bound).
 
 use std::path::Path;
 
