@@ -148,9 +148,11 @@ mod tests {
     }
 
     /// Eq. (2), (4), (6) at constant γ trace a circle of the ideal radius
-    /// around the ICC. Over one lap at 200 steps per lap RK4's error is ~1e-10,
-    /// so the issue's bound of 1e-6 relative is met with a wide margin and would
-    /// fail for a wrong yaw rate or heading.
+    /// around the ICC. Over one lap at 200 steps per lap RK4's radial error
+    /// is measured at 6.8e-10 of R (the issue asked for 1e-6); bound 5e-9.
+    /// The lap closes to 7.5e-15 R (the radial errors of the steps cancel
+    /// round the lap; bound 5e-14), and the closed-form radius inverts the
+    /// steering angle to 4.4e-16 m (bound 5e-15 m).
     #[test]
     fn ideal_models_close_a_circle_of_the_ideal_radius() {
         for geom in [
@@ -187,24 +189,25 @@ mod tests {
             for p in &path {
                 let r = p.x_m.hypot(p.y_m);
                 assert!(
-                    (r - radius).abs() <= 1e-6 * radius,
+                    (r - radius).abs() <= 5e-9 * radius,
                     "{}: radius {r}",
                     geom.name()
                 );
             }
             assert!(
-                end.distance_m(&path[0]) <= 1e-6 * radius,
+                end.distance_m(&path[0]) <= 5e-14 * radius,
                 "{}: lap does not close",
                 geom.name()
             );
-            assert!((ideal_radius(&geom, gamma).unwrap() - radius).abs() < 1e-12);
+            assert!((ideal_radius(&geom, gamma).unwrap() - radius).abs() < 5e-15);
         }
     }
 
     proptest! {
         /// The rates are the derivatives of the integrated path: a central
         /// difference of the RK4 path at h = 1e-3 s matches the rates to O(h²)
-        /// ≈ 1e-6 relative to the speed; 1e-5 leaves margin for the inputs' range.
+        /// ≈ 1e-6 relative to the speed: measured at most 1.34e-6 (1 + V) over
+        /// 120 000 random cases; bound 1e-5 (1 + V).
         #[test]
         fn rates_agree_with_finite_differences(
             v in 0.5f64..5.0, g in -0.6f64..0.6, gd in -0.3f64..0.3,

@@ -148,7 +148,8 @@ mod tests {
     proptest! {
         /// Eq. (1) reduces to (2), (3) to (4) and (5) to (6) at α = β = 0.
         /// Both sides are evaluated from different formulas, so only
-        /// rounding separates them: 1e-12 relative.
+        /// rounding could separate them; measured identical in 60 000 cases
+        /// (the slip terms vanish exactly at α = β = 0). Bound 1e-15 relative.
         #[test]
         fn slip_model_reduces_to_ideal_without_slip(
             v in 0.1f64..20.0, g in -1.2f64..1.2, gd in -1.0f64..1.0, th in -3.0f64..3.0,
@@ -158,15 +159,16 @@ mod tests {
                 let u = SlipInputs { v_mps: v, gamma_rad: g, gamma_rate_radps: gd, alpha_rad: 0.0, beta_rad: 0.0 };
                 let s = slip_rates(&geom, &pose, &u).unwrap();
                 let i = ideal_rates(&geom, &pose, &u).unwrap();
-                prop_assert!((s.x_mps - i.x_mps).abs() < 1e-12 * v);
-                prop_assert!((s.y_mps - i.y_mps).abs() < 1e-12 * v);
-                prop_assert!((s.theta_radps - i.theta_radps).abs() < 1e-12 * (1.0 + i.theta_radps.abs()));
+                prop_assert!((s.x_mps - i.x_mps).abs() < 1e-15 * v);
+                prop_assert!((s.y_mps - i.y_mps).abs() < 1e-15 * v);
+                prop_assert!((s.theta_radps - i.theta_radps).abs() < 1e-15 * (1.0 + i.theta_radps.abs()));
             }
         }
     }
 
     /// Eq. (3) at l₁ = 0 is eq. (1) for a vehicle of wheelbase l₂: the front
-    /// frame shrinks to the front axle on the hinge and γ becomes the wheel angle.
+    /// frame shrinks to the front axle on the hinge and γ becomes the wheel
+    /// angle. Measured identical; bound 1e-15 relative.
     #[test]
     fn articulated_with_zero_front_frame_is_ackermann() {
         let rs = Geometry::Articulated {
@@ -184,7 +186,7 @@ mod tests {
         let p = Pose::default();
         let a = slip_rates(&rs, &p, &u).unwrap();
         let b = slip_rates(&as_, &p, &u).unwrap();
-        assert_relative_eq!(a.theta_radps, b.theta_radps, max_relative = 1e-12);
+        assert_relative_eq!(a.theta_radps, b.theta_radps, max_relative = 1e-15);
     }
 
     #[test]

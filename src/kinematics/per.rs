@@ -213,8 +213,9 @@ mod tests {
     use proptest::prelude::*;
 
     /// §5.2: R = 3 m, L = 2 m (RS l₁ = l₂ = 1 m) gives γ_AS = 33.69°,
-    /// γ_RS = 36.87°, γ_ES = 19.47°. The paper prints two decimals, so 0.01°
-    /// (half a unit of the last printed digit plus rounding) is the tolerance.
+    /// γ_RS = 36.87°, γ_ES = 19.47°. The paper prints two decimals, so the
+    /// exact values must round to them: within 0.005° (measured 6.8e-5°,
+    /// 1.0e-4° and 1.2e-3°).
     #[test]
     fn paper_section_5_2_steering_angles() {
         let cases = [
@@ -225,7 +226,7 @@ mod tests {
         for (geom, printed_deg) in cases {
             let deg = steering_for_radius(&geom, 3.0).unwrap().to_degrees();
             assert!(
-                (deg - printed_deg).abs() <= 0.01,
+                (deg - printed_deg).abs() <= 0.005,
                 "{}: {deg} vs {printed_deg}",
                 geom.name()
             );
@@ -234,19 +235,34 @@ mod tests {
 
     proptest! {
         /// The closed-form steering angle inverts the ideal radius: only
-        /// rounding separates them (1e-9 relative).
+        /// rounding separates them (measured at most 5.1e-16 relative over
+        /// 300 000 random cases; bound 5e-15).
         #[test]
         fn steering_for_radius_inverts_ideal_radius(r in 1.5f64..200.0, l in 0.5f64..3.0, ratio in 0.3f64..3.0, sign in prop::bool::ANY) {
             let r = if sign { r } else { -r };
             for geom in [Geometry::ackermann(l).unwrap(), Geometry::articulated_with_ratio(l, ratio).unwrap(), Geometry::explicit(l).unwrap()] {
-                let g = steering_for_radius(&geom, r).unwrap();
+                // RS cannot reach R² + l₂² < l₁² (l₁ > l₂): the error must say so.
+                let g = match steering_for_radius(&geom, r) {
+                    Ok(g) => g,
+                    Err(KinematicsError::RadiusUnreachable { .. }) => {
+                        let reachable = match geom {
+                            Geometry::Articulated { l1_m, l2_m } => r.hypot(l2_m) >= l1_m,
+                            _ => true,
+                        };
+                        prop_assert!(!reachable, "{}: R = {r} is reachable", geom.name());
+                        continue;
+                    }
+                    Err(e) => return Err(TestCaseError::fail(format!("{}: {e}", geom.name()))),
+                };
                 let back = ideal_radius(&geom, g).unwrap();
-                prop_assert!((back - r).abs() <= 1e-9 * r.abs(), "{}: {back} vs {r}", geom.name());
+                prop_assert!((back - r).abs() <= 5e-15 * r.abs(), "{}: {back} vs {r}", geom.name());
             }
         }
 
         /// The k-form (7)–(9) equals the general form with α = k_α γ, β = k_β γ.
-        /// Different algebra, same value: 1e-10 absolute on a ratio of order 1.
+        /// Different algebra, same value: measured at most 1.9e-13 of 1 + |PER|
+        /// over 300 000 random cases, the largest next to ES's singular
+        /// point sin(2γ + α − β) = 0 where |PER| reaches hundreds; bound 2e-12.
         #[test]
         fn k_form_equals_general_form(g in 0.01f64..1.2, ka in 0.0f64..0.7, kb in 0.0f64..0.7, l in 0.5f64..4.0, ratio in 0.25f64..4.0) {
             for kind in GeometryKind::ALL {
@@ -254,27 +270,30 @@ mod tests {
                 let general = per_general(&geom, g, ka * g, kb * g);
                 let k = per_k(kind, g, ka, kb, ratio);
                 match (general, k) {
-                    (Ok(a), Ok(b)) => prop_assert!((a - b).abs() < 1e-10 * (1.0 + a.abs()), "{kind}: {a} vs {b}"),
+                    (Ok(a), Ok(b)) => prop_assert!((a - b).abs() < 2e-12 * (1.0 + a.abs()), "{kind}: {a} vs {b}"),
                     (Err(_), Err(_)) => {}
                     (a, b) => prop_assert!(false, "{kind}: {a:?} vs {b:?}"),
                 }
             }
         }
 
-        /// PER = 1 − R_slip / R_ideal from the two radii.
+        /// PER = 1 − R_slip / R_ideal from the two radii: measured at most
+        /// 4.4e-16 of 1 + |PER| over 300 000 random cases; bound 5e-15.
         #[test]
         fn per_is_one_minus_radius_ratio(g in 0.05f64..1.2, a in -0.3f64..0.3, b in -0.3f64..0.3) {
             for kind in GeometryKind::ALL {
                 let geom = kind.with_length(2.0, 1.0).unwrap();
                 if let (Ok(rs), Ok(ri), Ok(per)) = (slip_radius(&geom, g, a, b), ideal_radius(&geom, g), per_general(&geom, g, a, b)) {
-                    prop_assert!((1.0 - rs / ri - per).abs() < 1e-9 * (1.0 + per.abs()));
+                    prop_assert!((1.0 - rs / ri - per).abs() < 5e-15 * (1.0 + per.abs()));
                 }
             }
         }
     }
 
     /// γ → 0 approaches the closed-form limits of §5.1. The k-form's leading
-    /// correction is O(γ²), so at γ = 1e-4 rad the gap is ~1e-8; 1e-6 leaves margin.
+    /// correction is O(γ²), so at γ = 1e-4 rad the gap is ~1e-8 (measured
+    /// 1.01e-8 at most); bound 3e-8. The printed closed forms agree to
+    /// 6.7e-16 relative; bound 4e-15.
     #[test]
     fn small_angle_limits() {
         let r = 1.0;
@@ -283,7 +302,7 @@ mod tests {
                 let limit = small_angle_limit(kind, ka, kb).unwrap();
                 let near = per_k(kind, 1e-4, ka, kb, r).unwrap();
                 assert!(
-                    (near - limit).abs() < 1e-6,
+                    (near - limit).abs() < 3e-8,
                     "{kind} {ka} {kb}: {near} vs {limit}"
                 );
             }
@@ -292,12 +311,12 @@ mod tests {
         assert_relative_eq!(
             small_angle_limit(GeometryKind::Ackermann, 0.6619, 0.1662).unwrap(),
             1.0 - 1.0 / 1.4957,
-            max_relative = 1e-12
+            max_relative = 4e-15
         );
         assert_relative_eq!(
             small_angle_limit(GeometryKind::Explicit, 0.6619, 0.1662).unwrap(),
             1.0 - 2.0 / 2.4957,
-            max_relative = 1e-12
+            max_relative = 4e-15
         );
     }
 

@@ -64,9 +64,10 @@ mod tests {
         assert_ne!(s1, a.sample(360, 8));
         for w in s1.windows(2) {
             let d = (w[1] - w[0]).abs();
-            // Either a full step or a step cut short by a bound.
+            // Either a full step (up to the rounding of w[1] = w[0] ± step,
+            // measured 1.7e-17; bound 2e-16) or a step cut short by a bound.
             assert!(
-                (d - a.step).abs() < 1e-12 || w[1] == a.min || w[1] == a.max,
+                (d - a.step).abs() < 2e-16 || w[1] == a.min || w[1] == a.max,
                 "{d}"
             );
         }
@@ -76,7 +77,9 @@ mod tests {
     /// An unbounded symmetric walk of n fixed steps has variance n·step²; over
     /// 4000 walks of 100 steps the sample variance of the end point lies
     /// within ±10 % of that (the standard error of a variance estimate from
-    /// 4000 samples is √(2/4000) ≈ 2.2 %).
+    /// 4000 samples is √(2/4000) ≈ 2.2 %). A statistical bound, 4.5 standard
+    /// errors, not a measured one: these seeds give 0.085 %, but another
+    /// random-number stream may fairly give several percent.
     #[test]
     fn unbounded_walk_has_diffusive_variance() {
         let w = RandomWalk {

@@ -322,7 +322,8 @@ mod tests {
     /// On the circle itself, heading along its tangent, pure pursuit asks for
     /// the circle's curvature: the chord to a point at distance L_d subtends
     /// η with sin η = L_d / 2R, so κ = 2 sin η / L_d = 1/R exactly (up to
-    /// the 0.5° sampling of the circle: 1e-3 relative).
+    /// the 0.5° sampling of the circle: measured 2.1e-4 relative both ways
+    /// round; bound 1e-3 relative).
     #[test]
     fn pure_pursuit_on_a_circle_asks_for_its_curvature() {
         let mut pp = PurePursuit::new(
@@ -335,7 +336,7 @@ mod tests {
             3.0,
         );
         let k = pp.curvature(0.0, -10.0, 0.0);
-        assert!((k - 0.1).abs() < 1e-3 * 0.1 * 10.0, "{k}");
+        assert!((k - 0.1).abs() < 1e-3 * 0.1, "{k}");
         let mut cw = PurePursuit::new(
             &PathSpec::Circle {
                 x_m: 0.0,
@@ -345,6 +346,6 @@ mod tests {
             },
             3.0,
         );
-        assert!((cw.curvature(0.0, -10.0, std::f64::consts::PI) + 0.1).abs() < 1e-3);
+        assert!((cw.curvature(0.0, -10.0, std::f64::consts::PI) + 0.1).abs() < 1e-3 * 0.1);
     }
 }

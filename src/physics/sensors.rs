@@ -117,10 +117,12 @@ pub fn read_kinematics(
 mod tests {
     use super::*;
 
+    /// Rounding only: measured 0, 3.6e-16 and 1.7e-16 (a few ulps of the
+    /// remainder by 2π); bound 1e-15.
     #[test]
     fn wrap_angle_range() {
-        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-15);
         assert!((wrap_angle(-0.1) + 0.1).abs() < 1e-15);
-        assert!((wrap_angle(std::f64::consts::TAU + 0.2) - 0.2).abs() < 1e-12);
+        assert!((wrap_angle(std::f64::consts::TAU + 0.2) - 0.2).abs() < 1e-15);
     }
 }

@@ -133,7 +133,8 @@ mod tests {
 
     /// Every model's slope at zero slip is its cornering stiffness. Fiala's
     /// |z|z term makes the central difference's error O(h): C h / (3μF_z)
-    /// relative, 5e-9 at h = 1e-9 rad, well inside the 1e-6 bound.
+    /// relative, 5e-9 at h = 1e-9 rad (measured 5.0e-9; Linear exact, Magic
+    /// Formula 2e-16); bound 1e-8.
     #[test]
     fn slope_at_zero_is_cornering_stiffness() {
         for m in models() {
@@ -143,38 +144,34 @@ mod tests {
             assert_relative_eq!(
                 slope,
                 m.cornering_stiffness_n_per_rad(FZ, 1.0),
-                max_relative = 1e-6
+                max_relative = 1e-8
             );
         }
     }
 
     /// Odd in the slip angle, never beyond μF_z, and saturated at large slip.
+    /// All three hold exactly in IEEE arithmetic (tan, atan and sin are odd,
+    /// sin ≤ 1, the clamps symmetric), and are measured exact.
     #[test]
     fn odd_bounded_and_saturating() {
         for m in models() {
             for i in -100..=100 {
                 let s = i as f64 * 0.01;
                 let f = m.lateral_force_n(s, FZ, 0.8);
-                assert!(
-                    f.abs() <= 0.8 * FZ * (1.0 + 1e-12),
-                    "{} at {s}: {f}",
-                    m.name()
-                );
-                assert_relative_eq!(f, -m.lateral_force_n(-s, FZ, 0.8), epsilon = 1e-9);
+                assert!(f.abs() <= 0.8 * FZ, "{} at {s}: {f}", m.name());
+                assert_eq!(f, -m.lateral_force_n(-s, FZ, 0.8), "{} at {s}", m.name());
             }
         }
         // Linear and Fiala reach μF_z exactly; the Magic Formula peaks at D.
         for m in &models()[..2] {
-            assert_relative_eq!(
-                m.lateral_force_n(0.5, FZ, 0.8),
-                -0.8 * FZ,
-                max_relative = 1e-12
-            );
+            assert_eq!(m.lateral_force_n(0.5, FZ, 0.8), -0.8 * FZ);
         }
     }
 
     /// Fiala saturates exactly at tan s = 3μF_z/C and is continuous there
-    /// (the cubic equals μF_z at that point: 3d − 3d + d).
+    /// (the cubic equals μF_z at that point: 3d − 3d + d). 1e-9 rad before
+    /// it the cubic is μF_z (1 − ε³), ε ~ 1e-9: equal up to rounding
+    /// (measured 2.2e-16, one ulp); bound 2e-15.
     #[test]
     fn fiala_is_continuous_at_full_sliding() {
         let c = 60_000.0;
@@ -183,14 +180,16 @@ mod tests {
         };
         let s_sl = (3.0 * 0.5 * FZ / c).atan();
         let below = m.lateral_force_n(s_sl - 1e-9, FZ, 0.5);
-        assert_relative_eq!(below, -0.5 * FZ, max_relative = 1e-6);
+        assert_relative_eq!(below, -0.5 * FZ, max_relative = 2e-15);
     }
 
+    /// Scaling onto the circle keeps the direction; measured exact here,
+    /// bound 1e-15 (a few ulps of the scale and the hypot).
     #[test]
     fn friction_ellipse_scales_onto_the_limit() {
         let (fx, fy) = friction_ellipse(3000.0, 4000.0, 1.0, 2500.0);
-        assert_relative_eq!(fx.hypot(fy), 2500.0, max_relative = 1e-12);
-        assert_relative_eq!(fx / fy, 0.75, max_relative = 1e-12);
+        assert_relative_eq!(fx.hypot(fy), 2500.0, max_relative = 1e-15);
+        assert_relative_eq!(fx / fy, 0.75, max_relative = 1e-15);
         assert_eq!(friction_ellipse(100.0, 200.0, 1.0, 2500.0), (100.0, 200.0));
     }
 }
