@@ -1,56 +1,20 @@
 //! Bad scenarios: every mutation of every committed scenario is either a
 //! valid scenario or exactly one located message — never a panic.
 //!
-//! The default run takes a fast subset (400 cases); the full suite of
-//! 12 000 cases is `cargo test --release --test bad_input -- --ignored`.
+//! The default run takes 12 000 cases through the library (valid mutants
+//! also step 2 s) and 3 000 through `cosim check`, about 20 s in the test
+//! profile; the full suite of 120 000 library cases is
+//! `cargo test --release --test bad_input -- --ignored`.
 
 mod common;
 
-use common::{check_fails, cosim, scenario_files};
+use common::{assert_located, check_fails, cosim, numbers, scenario_files};
 
 use std::path::Path;
 use std::process::Command as Std;
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-/// Byte ranges of the numeric literals of a RON text, outside comments and strings.
-fn numbers(text: &str) -> Vec<(usize, usize)> {
-    let b = text.as_bytes();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < b.len() {
-        match b[i] {
-            b'/' if b.get(i + 1) == Some(&b'/') => {
-                while i < b.len() && b[i] != b'\n' {
-                    i += 1;
-                }
-            }
-            b'"' => {
-                i += 1;
-                while i < b.len() && b[i] != b'"' {
-                    i += 1;
-                }
-                i += 1;
-            }
-            c if c.is_ascii_digit()
-                || (c == b'-' && b.get(i + 1).is_some_and(|d| d.is_ascii_digit())) =>
-            {
-                let prev_ident = i > 0 && (b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_');
-                let start = i;
-                i += 1;
-                while i < b.len() && (b[i].is_ascii_digit() || b"._eE+-".contains(&b[i])) {
-                    i += 1;
-                }
-                if !prev_ident {
-                    out.push((start, i));
-                }
-            }
-            _ => i += 1,
-        }
-    }
-    out
-}
 
 /// Which bytes are code (not inside a comment or a string).
 fn code_mask(text: &str) -> Vec<bool> {
@@ -273,40 +237,72 @@ fn mutate(text: &str, rng: &mut StdRng) -> (Vec<u8>, Expect, String) {
     }
 }
 
-fn check_case(path: &Path, expect: Expect, what: &str) {
+/// How many mutants of a fuzz run were valid and how many refused.
+#[derive(Debug, Default)]
+struct Counts {
+    valid: usize,
+    refused: usize,
+}
+
+/// Through the library: `load` must not panic; a valid mutant must also
+/// step `steps` times without a panic; a refusal is one located line.
+fn check_case(path: &Path, expect: Expect, what: &str, steps: usize, counts: &mut Counts) {
     let result = std::panic::catch_unwind(|| cosim::scenario::load(path));
     let result = result.unwrap_or_else(|_| panic!("panic on mutation {what}"));
     match result {
         Ok(s) => {
+            counts.valid += 1;
             assert_eq!(expect, Expect::Either, "mutation {what} was accepted");
-            // A valid mutant must also step without a panic.
-            let mut sim = cosim::pipeline::build(&s);
-            for _ in 0..50 {
-                if sim.step().is_err() {
-                    break;
+            let stepped = std::panic::catch_unwind(|| {
+                let mut sim = cosim::pipeline::build(&s);
+                for _ in 0..steps {
+                    if sim.step().is_err() {
+                        break;
+                    }
                 }
-            }
+            });
+            assert!(stepped.is_ok(), "panic stepping mutation {what}");
         }
         Err(e) => {
-            let msg = e.to_string();
-            let prefix = format!("{}:", path.display());
-            assert!(msg.starts_with(&prefix), "mutation {what}: {msg}");
-            let rest: Vec<&str> = msg[prefix.len()..].splitn(3, ':').collect();
-            assert!(
-                rest.len() == 3
-                    && rest[0].parse::<usize>().is_ok()
-                    && rest[1].parse::<usize>().is_ok(),
-                "mutation {what}: no LINE:COL in {msg}"
-            );
-            assert!(
-                !msg.contains('\n'),
-                "mutation {what}: more than one line: {msg}"
-            );
+            counts.refused += 1;
+            assert_located(&e.to_string(), path, &format!("mutation {what}"));
         }
     }
 }
 
-fn fuzz(cases: usize, seed: u64) {
+/// Through the binary: `cosim check` exits 0 or 2 (never 101, never hangs),
+/// 2 for every mutant that must be refused, with one located line.
+fn check_case_binary(path: &Path, expect: Expect, what: &str, counts: &mut Counts) {
+    let out = cosim()
+        .arg("check")
+        .arg(path)
+        .timeout(std::time::Duration::from_secs(10))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => {
+            counts.valid += 1;
+            assert_eq!(expect, Expect::Either, "mutation {what} was accepted");
+        }
+        Some(2) => {
+            counts.refused += 1;
+            let line = stderr.trim_end();
+            let msg = line.strip_prefix("error: ").unwrap_or(line);
+            assert_located(msg, path, &format!("mutation {what}"));
+        }
+        other => panic!("mutation {what}: exit {other:?} (None: timeout or signal): {stderr}"),
+    }
+}
+
+/// Where the mutants go: the library (stepping valid ones) or the binary.
+#[derive(Clone, Copy)]
+enum Through {
+    Library { steps: usize },
+    Binary,
+}
+
+fn fuzz(cases: usize, seed: u64, through: Through) -> Counts {
     let dir = tempfile::tempdir().unwrap();
     let texts: Vec<String> = scenario_files()
         .iter()
@@ -314,23 +310,48 @@ fn fuzz(cases: usize, seed: u64) {
         .collect();
     let mut rng = StdRng::seed_from_u64(seed);
     let path = dir.path().join("mutant.ron");
+    let mut counts = Counts::default();
+    let t0 = std::time::Instant::now();
     for i in 0..cases {
         let text = &texts[i % texts.len()];
         let (bytes, expect, what) = mutate(text, &mut rng);
         std::fs::write(&path, &bytes).unwrap();
-        check_case(&path, expect, &format!("#{i} ({what})"));
+        let what = format!("#{i} ({what})");
+        match through {
+            Through::Library { steps } => check_case(&path, expect, &what, steps, &mut counts),
+            Through::Binary => check_case_binary(&path, expect, &what, &mut counts),
+        }
     }
+    eprintln!(
+        "{cases} cases: {} valid, {} refused, in {:.1} s",
+        counts.valid,
+        counts.refused,
+        t0.elapsed().as_secs_f64()
+    );
+    counts
 }
 
+/// 12 000 mutants through `scenario::load`; the 1 070 valid ones (9 %)
+/// step 2 000 steps (2 s). Measured on the 2-core machine, test profile:
+/// 13.5 s (the old default of 400 cases at 50 steps: 0.3 s).
 #[test]
-fn mutated_scenarios_fast_subset() {
-    fuzz(400, 1);
+fn mutated_scenarios_through_the_library() {
+    fuzz(12_000, 1, Through::Library { steps: 2_000 });
 }
 
+/// 3 000 mutants through `cosim check` (exit codes and the printed line as
+/// a user sees them; 269 valid). Measured: 6.7 s, 2.2 ms a process.
 #[test]
-#[ignore = "12 000 cases: run with --ignored"]
+fn mutated_scenarios_through_the_binary() {
+    fuzz(3_000, 3, Through::Binary);
+}
+
+/// 120 000 library mutants (10 819 valid), valid ones stepping 500 steps.
+/// Measured: 62 s in the release profile.
+#[test]
+#[ignore = "120 000 cases: run with --ignored"]
 fn mutated_scenarios_full() {
-    fuzz(12_000, 2);
+    fuzz(120_000, 2, Through::Library { steps: 500 });
 }
 
 /// The messages name the field and its valid range, at its line and column.
@@ -451,5 +472,83 @@ fn sigkill_mid_run_keeps_the_earlier_result() {
                 "{f} missing after a kill at {delay_ms} ms"
             );
         }
+    }
+}
+
+/// The time step has a physical floor and the run a step cap: `dt_s: 1e-300`
+/// once passed the check as 18446744073709551615 steps and never ended.
+/// dt_s must lie in [1e-5, 0.05] s, duration_s / dt_s in [1, 1e8] steps,
+/// output_interval_s in [dt_s, duration_s]; for every scenario that passes,
+/// steps() and output_stride() are in [1, 1e8] and [1, steps()].
+#[test]
+fn time_step_floor_and_step_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron"),
+    )
+    .unwrap();
+    let with = |duration: &str, dt: &str, interval: &str| {
+        base.replace("duration_s: 18.85", &format!("duration_s: {duration}"))
+            .replace("dt_s: 0.001", &format!("dt_s: {dt}"))
+            .replace(
+                "output_interval_s: 0.01",
+                &format!("output_interval_s: {interval}"),
+            )
+    };
+    let refused = [
+        (
+            with("18.85", "1e-300", "0.01"),
+            "dt_s",
+            "dt_s = 1e-300 is outside its valid range [1e-5, 0.05] s",
+        ),
+        (
+            with("18.85", "0.0000099", "0.01"),
+            "dt_s",
+            "dt_s = 9.9e-6 is outside its valid range [1e-5, 0.05] s",
+        ),
+        (
+            with("1001.0", "0.00001", "0.01"),
+            "duration_s",
+            "duration_s / dt_s = 1001 / 1e-5 = 100100000 steps is outside its valid range [1, 100000000] steps",
+        ),
+        (
+            with("18.85", "0.001", "0.0005"),
+            "output_interval_s",
+            "output_interval_s = 0.0005 is outside its valid range [0.001, 18.85] s",
+        ),
+        (
+            with("18.85", "0.001", "20.0"),
+            "output_interval_s",
+            "output_interval_s = 20 is outside its valid range [0.001, 18.85] s",
+        ),
+    ];
+    for (text, field, expected) in refused {
+        let path = dir.path().join("bad.ron");
+        std::fs::write(&path, &text).unwrap();
+        let msg = check_fails(&path);
+        assert!(msg.contains(expected), "{field}: {msg}");
+        assert_eq!(msg.trim().lines().count(), 1, "{msg}");
+        // `run` refuses it at once instead of stepping forever.
+        cosim()
+            .arg("run")
+            .arg(&path)
+            .arg("-o")
+            .arg(dir.path())
+            .timeout(std::time::Duration::from_secs(10))
+            .assert()
+            .code(2);
+    }
+    // The extremes that pass: the counts are in range and neither is 0.
+    for (duration, dt, interval, steps, stride) in [
+        ("999.0", "0.00001", "0.00001", 99_900_000, 1),
+        ("999.0", "0.00001", "999.0", 99_900_000, 99_900_000),
+        ("0.00001", "0.00001", "0.00001", 1, 1),
+        ("86400.0", "0.001", "86400.0", 86_400_000, 86_400_000),
+        ("0.002", "0.002", "0.002", 1, 1),
+    ] {
+        let s = cosim::scenario::parse(&with(duration, dt, interval))
+            .unwrap_or_else(|e| panic!("{duration} / {dt}: {e:?}"));
+        assert_eq!(s.steps(), steps, "{duration} / {dt}");
+        assert_eq!(s.output_stride(), stride, "{duration} / {dt} / {interval}");
     }
 }

@@ -49,7 +49,8 @@ fn yes() -> bool {
     true
 }
 
-/// Target speed of the rear-axle midpoint.
+/// Target speed of the rear-axle midpoint: its speed |v_r|, signed by the
+/// direction of travel along the rear wheels (see [`SpeedController`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum SpeedSpec {
@@ -252,6 +253,11 @@ impl SteeringCommand {
 /// the target's acceleration, gains expressed as accelerations so that they
 /// suit any mass: F = m (a_target + k_p e + k_i ∫e), clamped to the
 /// drive-force limit, with the integral frozen while saturated (anti-windup).
+///
+/// The controlled speed is V = |v_r|, the magnitude of the rear-axle-midpoint
+/// velocity, with the sign of its component along the rear wheel direction
+/// (negative reversing): in a steady turn V equals the target, not
+/// V cos α (the component along the wheels).
 #[derive(Debug, Clone)]
 pub struct SpeedController {
     /// Proportional gain (1/s), default 2.
@@ -273,7 +279,7 @@ impl Default for SpeedController {
 
 impl SpeedController {
     /// Drive force (N) towards `target` (speed m/s, acceleration m/s²) from
-    /// speed `v_mps` over a step of `dt_s`.
+    /// the signed speed `v_mps` over a step of `dt_s`.
     pub fn force_n(
         &mut self,
         target: (f64, f64),
@@ -311,7 +317,8 @@ mod tests {
     /// On the circle itself, heading along its tangent, pure pursuit asks for
     /// the circle's curvature: the chord to a point at distance L_d subtends
     /// η with sin η = L_d / 2R, so κ = 2 sin η / L_d = 1/R exactly (up to
-    /// the 0.5° sampling of the circle: 1e-3 relative).
+    /// the 0.5° sampling of the circle: measured 2.1e-4 relative both ways
+    /// round; bound 1e-3 relative).
     #[test]
     fn pure_pursuit_on_a_circle_asks_for_its_curvature() {
         let mut pp = PurePursuit::new(
@@ -324,7 +331,7 @@ mod tests {
             3.0,
         );
         let k = pp.curvature(0.0, -10.0, 0.0);
-        assert!((k - 0.1).abs() < 1e-3 * 0.1 * 10.0, "{k}");
+        assert!((k - 0.1).abs() < 1e-3 * 0.1, "{k}");
         let mut cw = PurePursuit::new(
             &PathSpec::Circle {
                 x_m: 0.0,
@@ -334,6 +341,6 @@ mod tests {
             },
             3.0,
         );
-        assert!((cw.curvature(0.0, -10.0, std::f64::consts::PI) + 0.1).abs() < 1e-3);
+        assert!((cw.curvature(0.0, -10.0, std::f64::consts::PI) + 0.1).abs() < 1e-3 * 0.1);
     }
 }

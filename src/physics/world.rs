@@ -197,8 +197,10 @@ impl Vehicle {
             let (s, c) = geometry.rear_wheel_angle_rad(self.gamma_rad).sin_cos();
             Vector::new(rot_r.re * c - rot_r.im * s, rot_r.im * c + rot_r.re * s)
         };
-        // V of the paper: the speed of the rear-axle midpoint, negative when
-        // it moves against the rear wheels (reversing).
+        // The controlled speed: V = |v_r|, the speed of the rear-axle
+        // midpoint, signed by its component along the rear wheel direction
+        // (negative reversing). That component alone would be V cos α, so
+        // holding it would drive a turn at V = V_target / cos α.
         let speed = if v_r.dot(rear_dir) < 0.0 {
             -v_r.length()
         } else {
@@ -238,7 +240,7 @@ impl Vehicle {
             }
         }
 
-        // Speed control of the rear-axle midpoint.
+        // Speed control of the rear-axle midpoint: V (signed) to the target.
         let target = self.target_speed();
         let drive = self.controller.force_n(
             target,

@@ -297,6 +297,10 @@ fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
         return vec![lo];
     }
     let raw = span / target.max(1) as f64;
+    // A span of a few subnormals (a field at 5e-324) has no decade to tick.
+    if !(raw > 1e-300) {
+        return vec![lo, hi];
+    }
     let e = raw.log10().floor() as i32;
     let mag = 10f64.powi(e);
     // The finest step that gives at most 1.5 × target ticks.

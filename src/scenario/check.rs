@@ -2,7 +2,7 @@
 //! its valid range, in file order, each violation naming its field path.
 
 use super::file::{ScenarioFile, SteeringFile, VehicleFile};
-use super::range::Range;
+use super::range::{readable, Range};
 use super::Violation;
 use crate::kinematics::{steering_for_radius, Geometry};
 use crate::physics::driver::{PathSpec, SpeedSpec};
@@ -94,7 +94,10 @@ impl Checker {
         if !range.contains(value) {
             self.fail(
                 path,
-                format!("{path} = {value} is outside its valid range {range}"),
+                format!(
+                    "{path} = {} is outside its valid range {range}",
+                    readable(value)
+                ),
             );
         }
     }
@@ -104,7 +107,10 @@ impl Checker {
         if !range.contains(value) {
             self.fail(
                 path,
-                format!("{path} = {value} is outside its valid range {range} ({why})"),
+                format!(
+                    "{path} = {} is outside its valid range {range} ({why})",
+                    readable(value)
+                ),
             );
         }
     }
@@ -132,12 +138,14 @@ pub(super) fn violations(f: &ScenarioFile) -> Vec<Violation> {
     c.check("dt_s", f.dt_s, DT_S);
     if DURATION_S.contains(f.duration_s) && DT_S.contains(f.dt_s) {
         let steps = f.duration_s / f.dt_s;
-        if steps > MAX_STEPS {
+        if !(1.0..=MAX_STEPS).contains(&steps) {
             c.fail(
                 "duration_s",
                 format!(
-                    "duration_s / dt_s = {} / {} = {steps:.3e} steps is outside its valid range [1, {MAX_STEPS:e}] steps (raise dt_s or shorten duration_s)",
-                    f.duration_s, f.dt_s
+                    "duration_s / dt_s = {} / {} = {} steps is outside its valid range [1, {MAX_STEPS}] steps (raise dt_s or shorten duration_s)",
+                    readable(f.duration_s),
+                    readable(f.dt_s),
+                    if steps >= 1.0 { format!("{steps:.0}") } else { readable(steps) }
                 ),
             );
         }

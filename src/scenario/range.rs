@@ -54,10 +54,12 @@ impl Range {
     }
 }
 
-/// A bound as a person writes it: `0.05`, `1000000`, and `1e-5` rather
-/// than `0.00001`.
-fn bound(x: f64) -> String {
-    if x != 0.0 && x.abs() < 1e-3 {
+/// A number as a person writes it in a message: `0.05`, `1000000`, and in
+/// exponent form where it is tiny or huge (`1e-5`, `1e-300`, `1e300`
+/// rather than runs of zeros).
+pub fn readable(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e15).contains(&a) {
         format!("{x:e}")
     } else {
         format!("{x}")
@@ -70,8 +72,8 @@ impl fmt::Display for Range {
         write!(
             f,
             "{open}{}, {}]{}",
-            bound(self.lo),
-            bound(self.hi),
+            readable(self.lo),
+            readable(self.hi),
             self.unit
         )
     }
