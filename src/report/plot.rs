@@ -298,7 +298,7 @@ fn nice_ticks(lo: f64, hi: f64, target: usize) -> Vec<f64> {
     }
     let raw = span / target.max(1) as f64;
     // A span of a few subnormals (a field at 5e-324) has no decade to tick.
-    if !(raw > 1e-300) {
+    if raw.is_nan() || raw <= 1e-300 {
         return vec![lo, hi];
     }
     let e = raw.log10().floor() as i32;
