@@ -90,7 +90,7 @@ pub fn simulate_batch(scenarios: &[&Scenario]) -> Vec<Result<Trace, Box<PartialR
         runs.push((
             s.steps(),
             s.output_stride(),
-            Vec::with_capacity((s.steps() / s.output_stride() + 2) as usize),
+            Vec::with_capacity(reserve(s)),
             None,
         ));
     }
@@ -158,6 +158,13 @@ pub fn simulate_while(
     Ok(true)
 }
 
+/// Samples to reserve for an in-memory trace of `s`: all of them up to a
+/// million (≈ 0.4 GB), beyond that the vector grows as it must, so that a
+/// long run cannot fail on one huge allocation before it starts.
+fn reserve(s: &Scenario) -> usize {
+    ((s.steps() / s.output_stride() + 2) as usize).min(1 << 20)
+}
+
 /// Names of a scenario's patches, for the `patch` index of a wheel sample.
 pub fn patch_names(s: &Scenario) -> Vec<String> {
     s.terrain().patches.iter().map(|p| p.name.clone()).collect()
@@ -166,7 +173,7 @@ pub fn patch_names(s: &Scenario) -> Vec<String> {
 /// Runs `s` to its end and keeps its trace. On divergence returns the
 /// samples so far.
 pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
-    let mut samples = Vec::with_capacity((s.steps() / s.output_stride() + 2) as usize);
+    let mut samples = Vec::with_capacity(reserve(s));
     let result = simulate_each(s, |x| samples.push(x));
     let trace = Trace {
         samples,
