@@ -1,37 +1,97 @@
-//! Tyre lateral-force models and the friction ellipse.
+//! Tyre lateral-force models, their load-dependent cornering stiffness, and
+//! the friction ellipse.
 //!
 //! Sign convention (SAE-like, in the wheel frame): the tyre slip angle
 //! `s = atan(v_lat / |v_long|)` is the direction of the contact-point velocity
 //! relative to the wheel heading, and the lateral force opposes it,
-//! `F_y = −f(s)`, with `f` odd and `f'(0) = C_α` (cornering stiffness). The
+//! `F_y = −f(s)`, with `f` odd and `f'(0) = C_α(F_z)` (cornering stiffness). The
 //! paper's α and β are wheel direction minus velocity direction, that is −s
 //! at an axle, so a positive α or β goes with a force towards the turn centre.
+//!
+//! A model is a force law ([`ForceLaw`]: linear-saturating, Fiala brush,
+//! Magic Formula) times a stiffness law ([`StiffnessLaw`]: constant, or
+//! Pacejka's load-dependent K_y(F_z)). Every law saturates at D = μ·F_z, and
+//! except for the legacy Magic Formula with a fixed B the slope at zero slip
+//! does not depend on μ: friction sets the peak, the tyre the stiffness
+//! (Pacejka's similarity method, *Tyre and Vehicle Dynamics*, 2nd ed. 2006,
+//! §4.2.2: F_y(α; μ) = (μ/μ₀) F_y₀(α_eq) with α_eq = (μ₀/μ)(C_α/C_α₀) α, so
+//! the peak scales with μ and the slope is C_α).
 
-use serde::{Deserialize, Serialize};
-
-/// A lateral-force model. All saturate at D = μ·F_z.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum TyreModel {
-    /// Linear with saturation: F = C_α·s clamped to ±μF_z (the linear bicycle
-    /// model's tyre, Gillespie 1992, §6, with a Coulomb limit).
-    Linear {
-        /// Cornering stiffness C_α per tyre (N/rad).
-        cornering_stiffness_n_per_rad: f64,
+/// Cornering stiffness C_α as a function of normal load (and, for the legacy
+/// Magic Formula, friction).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StiffnessLaw {
+    /// C_α (N/rad) whatever the load: the linear bicycle model's tyre
+    /// (Gillespie 1992, §6).
+    Constant(f64),
+    /// Pacejka's load law (MF 5.2; Pacejka 2006, eq. 4.E25 without camber):
+    /// K_y = p_Ky1·F_z0·sin(2·atan(F_z / (p_Ky2·F_z0))). With
+    /// sin(2 atan x) = 2x/(1 + x²) and p_Ky1 chosen so that K_y(F_z0) = C₀:
+    /// C_α(F_z) = C₀ · r (p² + 1) / (p² + r²), r = F_z/F_z0, p = p_Ky2.
+    /// Proportional to load for r ≪ p, largest (C₀ (p² + 1)/(2p)) at F_z = p F_z0,
+    /// falling beyond: a tyre's stiffness grows less than its load, which is
+    /// why load transfer reduces an axle's cornering stiffness.
+    Pacejka {
+        /// C₀, the cornering stiffness at the nominal load (N/rad).
+        nominal_n_per_rad: f64,
+        /// F_z0, the nominal load (N), > 0.
+        nominal_load_n: f64,
+        /// p_Ky2: the load of largest stiffness over the nominal load, > 0.
+        peak_load_ratio: f64,
     },
-    /// Fiala's brush model (Fiala 1954; Pacejka, *Tyre and Vehicle Dynamics*,
-    /// 3rd ed., §3.2.3): with z = tan s,
-    /// F = C z − C²|z|z/(3μF_z) + C³z³/(27μ²F_z²) for |z| < 3μF_z/C, else ±μF_z.
-    Fiala {
-        /// Cornering stiffness C_α per tyre (N/rad).
-        cornering_stiffness_n_per_rad: f64,
-    },
-    /// Pacejka's Magic Formula (Pacejka & Bakker 1992):
-    /// F = D sin(C atan(B s − E (B s − atan(B s)))) with D = μF_z; the
-    /// cornering stiffness is B·C·D.
-    MagicFormula {
+    /// The Magic Formula with a fixed stiffness factor B (Pacejka & Bakker
+    /// 1992): C_α = B·C·D with D = μF_z, so the stiffness follows μ as well as
+    /// the load. Kept for old scenario files; it makes slip depend on μ far
+    /// from the limit, which real tyres do not.
+    FollowsPeak {
         /// Stiffness factor B (1/rad).
         b: f64,
+    },
+}
+
+impl StiffnessLaw {
+    /// The load law of Pacejka with C₀ at F_z0 and p_Ky2 = `peak_load_ratio`.
+    pub fn pacejka(nominal_n_per_rad: f64, nominal_load_n: f64, peak_load_ratio: f64) -> Self {
+        Self::Pacejka {
+            nominal_n_per_rad,
+            nominal_load_n,
+            peak_load_ratio,
+        }
+    }
+
+    /// C_α (N/rad) at normal load `fz_n` (N) and peak force `d_n` = μF_z (N),
+    /// with shape factor `c` for the legacy Magic Formula.
+    #[inline]
+    fn at(&self, fz_n: f64, d_n: f64, c: f64) -> f64 {
+        match *self {
+            Self::Constant(k) => k,
+            Self::Pacejka {
+                nominal_n_per_rad: k0,
+                nominal_load_n: fz0,
+                peak_load_ratio: p,
+            } => {
+                let r = fz_n / fz0;
+                let p2 = p * p;
+                k0 * r * (p2 + 1.0) / (p2 + r * r)
+            }
+            Self::FollowsPeak { b } => b * c * d_n,
+        }
+    }
+}
+
+/// The shape of F_y(s) for a given stiffness C_α and peak D = μF_z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ForceLaw {
+    /// Linear with saturation: F = C_α·s clamped to ±μF_z (the linear bicycle
+    /// model's tyre, Gillespie 1992, §6, with a Coulomb limit).
+    Linear,
+    /// Fiala's brush model (Fiala 1954; Pacejka 2006, §3.2.3): with z = tan s,
+    /// F = C z − C²|z|z/(3μF_z) + C³z³/(27μ²F_z²) for |z| < 3μF_z/C, else ±μF_z.
+    Fiala,
+    /// Pacejka's Magic Formula (Pacejka & Bakker 1992; Pacejka 2006, §4.3.2):
+    /// F = D sin(C atan(B s − E (B s − atan(B s)))) with D = μF_z and
+    /// B = C_α/(C D), so that the slope at zero slip is C_α.
+    MagicFormula {
         /// Shape factor C (dimensionless).
         c: f64,
         /// Curvature factor E (dimensionless, ≤ 1).
@@ -39,31 +99,62 @@ pub enum TyreModel {
     },
 }
 
+/// A tyre: its force law, its stiffness law and its relaxation length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TyreModel {
+    /// Shape of the lateral force against slip.
+    pub law: ForceLaw,
+    /// Cornering stiffness against load.
+    pub stiffness: StiffnessLaw,
+    /// Relaxation length σ (m), 0 for a force that follows the slip at once:
+    /// see [`relax`].
+    pub relaxation_length_m: f64,
+}
+
 impl TyreModel {
+    /// A linear tyre of constant stiffness `c` (N/rad), no relaxation.
+    pub fn linear(c: f64) -> Self {
+        Self {
+            law: ForceLaw::Linear,
+            stiffness: StiffnessLaw::Constant(c),
+            relaxation_length_m: 0.0,
+        }
+    }
+
+    /// A Fiala tyre of constant stiffness `c` (N/rad), no relaxation.
+    pub fn fiala(c: f64) -> Self {
+        Self {
+            law: ForceLaw::Fiala,
+            ..Self::linear(c)
+        }
+    }
+
     /// Lateral force (N) for tyre slip angle `slip_rad` (velocity relative to
     /// wheel), normal load `fz_n` (N) and friction `mu`. Opposes the slip.
+    #[inline]
     pub fn lateral_force_n(&self, slip_rad: f64, fz_n: f64, mu: f64) -> f64 {
         let d = (mu * fz_n).max(0.0);
         if d == 0.0 {
             return 0.0;
         }
         let s = slip_rad;
-        let f = match *self {
-            Self::Linear {
-                cornering_stiffness_n_per_rad: c,
-            } => (c * s).clamp(-d, d),
-            Self::Fiala {
-                cornering_stiffness_n_per_rad: c,
-            } => {
+        let shape = match self.law {
+            ForceLaw::MagicFormula { c, .. } => c,
+            _ => 0.0,
+        };
+        let k = self.stiffness.at(fz_n, d, shape);
+        let f = match self.law {
+            ForceLaw::Linear => (k * s).clamp(-d, d),
+            ForceLaw::Fiala => {
                 let z = s.tan();
-                if z.abs() < 3.0 * d / c {
-                    c * z - c * c * z.abs() * z / (3.0 * d) + c.powi(3) * z.powi(3) / (27.0 * d * d)
+                if z.abs() < 3.0 * d / k {
+                    k * z - k * k * z.abs() * z / (3.0 * d) + k.powi(3) * z.powi(3) / (27.0 * d * d)
                 } else {
                     d * z.signum()
                 }
             }
-            Self::MagicFormula { b, c, e } => {
-                let bs = b * s;
+            ForceLaw::MagicFormula { c, e } => {
+                let bs = k / (c * d) * s;
                 d * (c * (bs - e * (bs - bs.atan())).atan()).sin()
             }
         };
@@ -72,25 +163,57 @@ impl TyreModel {
 
     /// Cornering stiffness ∂|F|/∂s at s = 0 (N/rad) at load `fz_n` and friction `mu`.
     pub fn cornering_stiffness_n_per_rad(&self, fz_n: f64, mu: f64) -> f64 {
-        match *self {
-            Self::Linear {
-                cornering_stiffness_n_per_rad: c,
+        let shape = match self.law {
+            ForceLaw::MagicFormula { c, .. } => c,
+            _ => 0.0,
+        };
+        self.stiffness.at(fz_n, (mu * fz_n).max(0.0), shape)
+    }
+
+    /// The largest cornering stiffness (N/rad) at any load up to `fz_max_n`
+    /// and friction up to `mu`: the stiffest the tyre can be in a run.
+    pub fn max_cornering_stiffness_n_per_rad(&self, fz_max_n: f64, mu: f64) -> f64 {
+        match self.stiffness {
+            StiffnessLaw::Pacejka {
+                nominal_load_n,
+                peak_load_ratio,
+                ..
+            } => {
+                let peak_load = (peak_load_ratio * nominal_load_n).min(fz_max_n);
+                self.cornering_stiffness_n_per_rad(peak_load, mu)
             }
-            | Self::Fiala {
-                cornering_stiffness_n_per_rad: c,
-            } => c,
-            Self::MagicFormula { b, c, .. } => b * c * mu * fz_n,
+            _ => self.cornering_stiffness_n_per_rad(fz_max_n, mu),
         }
     }
 
     /// Short name used in files.
     pub fn name(&self) -> &'static str {
-        match self {
-            Self::Linear { .. } => "linear",
-            Self::Fiala { .. } => "fiala",
-            Self::MagicFormula { .. } => "magic_formula",
+        match self.law {
+            ForceLaw::Linear => "linear",
+            ForceLaw::Fiala => "fiala",
+            ForceLaw::MagicFormula { .. } => "magic_formula",
         }
     }
+}
+
+/// One step of the tyre's lateral relaxation: the force F lags its
+/// steady-state value F_ss by a first-order lag of time constant
+/// τ = σ / max(|v_long|, v_min) — the relaxation-length (stretched-string)
+/// model of Pacejka 2006, §7.2.1 (σ dF/ds + F = F_ss along the distance
+/// rolled s) with the slip-angle floor v_min standing in for |v_long| at low
+/// speed, so that τ stays finite at standstill. Integrated with implicit
+/// Euler, F ← (F + (dt/τ) F_ss)/(1 + dt/τ): unconditionally stable and
+/// monotone, with a time-constant error of (dt/τ)/2 relative.
+#[inline]
+pub fn relax(
+    previous_n: f64,
+    steady_n: f64,
+    relaxation_length_m: f64,
+    speed_mps: f64,
+    dt_s: f64,
+) -> f64 {
+    let rate = dt_s * speed_mps / relaxation_length_m;
+    (previous_n + rate * steady_n) / (1.0 + rate)
 }
 
 /// Combined slip through the friction ellipse (here a circle of radius μF_z):
@@ -114,20 +237,26 @@ mod tests {
 
     const FZ: f64 = 4000.0;
 
-    fn models() -> [TyreModel; 3] {
+    fn models() -> [TyreModel; 6] {
+        let mf = |stiffness| TyreModel {
+            law: ForceLaw::MagicFormula { c: 1.3, e: -1.0 },
+            stiffness,
+            relaxation_length_m: 0.0,
+        };
+        let loaded = StiffnessLaw::pacejka(60_000.0, 0.7 * FZ, 2.0);
         [
-            TyreModel::Linear {
-                cornering_stiffness_n_per_rad: 60_000.0,
-            },
-            TyreModel::Fiala {
-                cornering_stiffness_n_per_rad: 60_000.0,
-            },
+            TyreModel::linear(60_000.0),
+            TyreModel::fiala(60_000.0),
+            mf(StiffnessLaw::Constant(60_000.0)),
             // B·C·D = 60 000 N/rad at μ = 1, F_z = 4000 N with C = 1.3.
-            TyreModel::MagicFormula {
+            mf(StiffnessLaw::FollowsPeak {
                 b: 60_000.0 / (1.3 * FZ),
-                c: 1.3,
-                e: -1.0,
+            }),
+            TyreModel {
+                stiffness: loaded,
+                ..TyreModel::fiala(0.0)
             },
+            mf(loaded),
         ]
     }
 
@@ -178,12 +307,73 @@ mod tests {
     #[test]
     fn fiala_is_continuous_at_full_sliding() {
         let c = 60_000.0;
-        let m = TyreModel::Fiala {
-            cornering_stiffness_n_per_rad: c,
-        };
+        let m = TyreModel::fiala(c);
         let s_sl = (3.0 * 0.5 * FZ / c).atan();
         let below = m.lateral_force_n(s_sl - 1e-9, FZ, 0.5);
         assert_relative_eq!(below, -0.5 * FZ, max_relative = 1e-6);
+    }
+
+    /// Pacejka's law in its own trigonometric form, p_Ky1 F_z0 sin(2 atan(F_z/(p_Ky2 F_z0)))
+    /// with p_Ky1 from C(F_z0) = C₀, equals the rational form used in the
+    /// step to rounding; it is C₀ at F_z0, peaks at p_Ky2·F_z0, and grows less
+    /// than the load (C/F_z falls), so a load shift from one wheel to the
+    /// other of an axle loses axle stiffness.
+    #[test]
+    fn pacejka_load_law() {
+        let (c0, fz0, p) = (60_000.0, 3000.0, 1.8);
+        let law = StiffnessLaw::pacejka(c0, fz0, p);
+        let trig = |fz: f64| {
+            let p_ky1 = c0 / (fz0 * (2.0 * (1.0 / p).atan()).sin());
+            p_ky1 * fz0 * (2.0 * (fz / (p * fz0)).atan()).sin()
+        };
+        for fz in [100.0, 1500.0, 3000.0, 5400.0, 9000.0] {
+            assert_relative_eq!(law.at(fz, 0.0, 0.0), trig(fz), max_relative = 1e-12);
+        }
+        assert_relative_eq!(law.at(fz0, 0.0, 0.0), c0, max_relative = 1e-12);
+        let peak = c0 * (p * p + 1.0) / (2.0 * p);
+        assert_relative_eq!(law.at(p * fz0, 0.0, 0.0), peak, max_relative = 1e-12);
+        assert!(law.at(p * fz0 * 1.01, 0.0, 0.0) < peak && law.at(p * fz0 * 0.99, 0.0, 0.0) < peak);
+        let (dz, axle) = (1000.0, 2.0 * c0);
+        assert!(law.at(fz0 + dz, 0.0, 0.0) + law.at(fz0 - dz, 0.0, 0.0) < axle);
+    }
+
+    /// The Magic Formula with its stiffness a tyre property: the slope at
+    /// zero slip is the same on μ = 0.2 and μ = 0.9, the peak is μF_z. The
+    /// legacy fixed-B form's slope scales with μ (4.5× here).
+    #[test]
+    fn magic_formula_stiffness_does_not_follow_friction() {
+        let m = models()[2];
+        let slope = |m: TyreModel, mu: f64| -m.lateral_force_n(1e-7, FZ, mu) / 1e-7;
+        assert_relative_eq!(slope(m, 0.2), slope(m, 0.9), max_relative = 1e-6);
+        let peak = (0..2000)
+            .map(|i| -m.lateral_force_n(i as f64 * 1e-3, FZ, 0.2))
+            .fold(0.0, f64::max);
+        assert_relative_eq!(peak, 0.2 * FZ, max_relative = 1e-5);
+        let legacy = models()[3];
+        assert_relative_eq!(
+            slope(legacy, 0.9) / slope(legacy, 0.2),
+            4.5,
+            max_relative = 1e-6
+        );
+    }
+
+    /// Implicit Euler of the first-order lag: after n steps of a unit step
+    /// the force is 1 − (1 + dt/τ)^−n, within (dt/τ)/2 of 1 − e^{−t/τ} in
+    /// time; 63 % is reached at τ to within that.
+    #[test]
+    fn relaxation_is_a_first_order_lag_of_sigma_over_v() {
+        let (sigma, v, dt) = (0.5, 10.0, 1e-3);
+        let tau = sigma / v;
+        let mut f = 0.0;
+        let mut t = 0.0;
+        while f < 1.0 - (-1.0f64).exp() {
+            f = relax(f, 1.0, sigma, v, dt);
+            t += dt;
+        }
+        assert!(
+            (t - tau).abs() <= tau * dt / tau + dt,
+            "63 % at {t} s, τ = {tau} s"
+        );
     }
 
     #[test]

@@ -1,13 +1,12 @@
 //! The range checks of a scenario file: every physical parameter against
 //! its valid range, in file order, each violation naming its field path.
 
-use super::file::{ScenarioFile, SteeringFile, VehicleFile};
+use super::file::{ScenarioFile, SteeringFile, TyreFile, VehicleFile};
 use super::range::Range;
 use super::Violation;
 use crate::kinematics::{steering_for_radius, Geometry};
 use crate::physics::driver::{PathSpec, SpeedSpec};
 use crate::physics::terrain::{is_convex, PatchShape};
-use crate::physics::tyre::TyreModel;
 use crate::physics::vehicle::BodySpec;
 
 /// Simulated time: up to a day.
@@ -45,6 +44,16 @@ pub const MF_B: Range = Range::above(0.0, 100.0, " 1/rad");
 pub const MF_C: Range = Range::above(0.0, 3.0, "");
 /// Magic Formula curvature factor E.
 pub const MF_E: Range = Range::closed(-10.0, 1.0, "");
+/// Nominal load F_z0 of a load-dependent stiffness: above zero (C_α is
+/// given per unit of it), at most a 1000 t wheel.
+pub const NOMINAL_LOAD_N: Range = Range::above(0.0, 1.0e7, " N");
+/// p_Ky2, the load of largest stiffness over the nominal load: a tyre whose
+/// stiffness peaks below a tenth or beyond ten times its nominal load is
+/// outside the law's fitted use.
+pub const PEAK_LOAD_RATIO: Range = Range::closed(0.1, 10.0, "");
+/// Relaxation length σ: 0 (none) up to 10 m (large earthmover tyres are
+/// ~1–2 m; passenger tyres 0.3–0.7 m, Pacejka 2006, §7.2).
+pub const RELAXATION_LENGTH_M: Range = Range::closed(0.0, 10.0, " m");
 /// Drive-force limit of the vehicle.
 pub const DRIVE_FORCE_N: Range = Range::above(0.0, 1.0e7, " N");
 /// Steering lock.
@@ -255,23 +264,7 @@ fn check_vehicle(c: &mut Checker, v: &VehicleFile) {
         ("vehicle.front_tyre", &v.front_tyre),
         ("vehicle.rear_tyre", &v.rear_tyre),
     ] {
-        match *t {
-            TyreModel::Linear {
-                cornering_stiffness_n_per_rad: k,
-            }
-            | TyreModel::Fiala {
-                cornering_stiffness_n_per_rad: k,
-            } => c.check(
-                &format!("{path}.cornering_stiffness_n_per_rad"),
-                k,
-                CORNERING_STIFFNESS,
-            ),
-            TyreModel::MagicFormula { b, c: shape, e } => {
-                c.check(&format!("{path}.b"), b, MF_B);
-                c.check(&format!("{path}.c"), shape, MF_C);
-                c.check(&format!("{path}.e"), e, MF_E);
-            }
-        }
+        check_tyre(c, path, t);
     }
     c.check(
         "vehicle.max_drive_force_n",
@@ -298,6 +291,77 @@ fn check_vehicle(c: &mut Checker, v: &VehicleFile) {
         v.rolling_resistance,
         ROLLING_RESISTANCE,
     );
+}
+
+fn check_tyre(c: &mut Checker, path: &str, t: &TyreFile) {
+    let at = |field: &str| format!("{path}.{field}");
+    let (stiffness, nominal, ratio, sigma) = match t {
+        TyreFile::Linear {
+            cornering_stiffness_n_per_rad: k,
+            nominal_load_n,
+            peak_load_ratio,
+            relaxation_length_m,
+        }
+        | TyreFile::Fiala {
+            cornering_stiffness_n_per_rad: k,
+            nominal_load_n,
+            peak_load_ratio,
+            relaxation_length_m,
+        } => (
+            Some(*k),
+            nominal_load_n,
+            peak_load_ratio,
+            relaxation_length_m,
+        ),
+        TyreFile::MagicFormula {
+            cornering_stiffness_n_per_rad: k,
+            b,
+            c: shape,
+            e,
+            nominal_load_n,
+            peak_load_ratio,
+            relaxation_length_m,
+        } => {
+            match (k, b) {
+                (Some(_), Some(_)) | (None, None) => c.fail(
+                    path,
+                    format!("{path} needs exactly one of cornering_stiffness_n_per_rad (a tyre property, μ sets the peak) and b (legacy: the stiffness follows μ)"),
+                ),
+                (None, Some(b)) => {
+                    c.check(&at("b"), *b, MF_B);
+                    if nominal_load_n.is_some() {
+                        c.fail(
+                            &at("nominal_load_n"),
+                            format!("{} needs cornering_stiffness_n_per_rad instead of b", at("nominal_load_n")),
+                        );
+                    }
+                }
+                (Some(_), None) => {}
+            }
+            c.check(&at("c"), *shape, MF_C);
+            c.check(&at("e"), *e, MF_E);
+            (*k, nominal_load_n, peak_load_ratio, relaxation_length_m)
+        }
+    };
+    if let Some(k) = stiffness {
+        c.check(&at("cornering_stiffness_n_per_rad"), k, CORNERING_STIFFNESS);
+    }
+    if let Some(fz0) = nominal {
+        c.check(&at("nominal_load_n"), *fz0, NOMINAL_LOAD_N);
+    }
+    if let Some(p) = ratio {
+        if nominal.is_none() {
+            c.fail(
+                &at("peak_load_ratio"),
+                format!(
+                    "{} needs nominal_load_n (without it C_α is constant)",
+                    at("peak_load_ratio")
+                ),
+            );
+        }
+        c.check(&at("peak_load_ratio"), *p, PEAK_LOAD_RATIO);
+    }
+    c.check(&at("relaxation_length_m"), *sigma, RELAXATION_LENGTH_M);
 }
 
 fn check_terrain(c: &mut Checker, f: &ScenarioFile) {

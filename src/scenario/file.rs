@@ -8,7 +8,6 @@ use serde::{Deserialize, Serialize};
 use crate::kinematics::Geometry;
 use crate::physics::driver::{PathSpec, SpeedSpec};
 use crate::physics::terrain::PatchShape;
-use crate::physics::tyre::TyreModel;
 use crate::physics::vehicle::{ArticulationSpec, BodySpec, Drive};
 use crate::physics::Guard;
 
@@ -166,9 +165,9 @@ pub struct VehicleFile {
     #[serde(default)]
     pub cg_height_m: f64,
     /// Tyre model of each front wheel.
-    pub front_tyre: TyreModel,
+    pub front_tyre: TyreFile,
     /// Tyre model of each rear wheel.
-    pub rear_tyre: TyreModel,
+    pub rear_tyre: TyreFile,
     /// Driven axles, default rear.
     #[serde(default = "defaults::drive")]
     pub drive: Drive,
@@ -230,3 +229,71 @@ pub enum SteeringFile {
         lookahead_m: f64,
     },
 }
+
+/// A tyre model as written in the file.
+///
+/// `cornering_stiffness_n_per_rad` alone is a constant C_α; with
+/// `nominal_load_n` it is C_α at that load, and the stiffness follows
+/// Pacejka's load law with its peak at `peak_load_ratio` (p_Ky2, default 2)
+/// times the nominal load (`physics::tyre::StiffnessLaw::Pacejka`). The Magic
+/// Formula takes either that stiffness (a tyre property, μ sets the peak) or,
+/// as in old files, a stiffness factor `b` (then C_α = B·C·μ·F_z follows μ).
+/// `relaxation_length_m` (default 0: none) lags the lateral force.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum TyreFile {
+    /// Linear with saturation at μF_z.
+    Linear {
+        /// C_α per tyre (N/rad), at `nominal_load_n` if given.
+        cornering_stiffness_n_per_rad: f64,
+        /// F_z0 (N): makes C_α load-dependent; default none (constant C_α).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        nominal_load_n: Option<f64>,
+        /// p_Ky2: load of largest stiffness over F_z0, default 2.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        peak_load_ratio: Option<f64>,
+        /// Relaxation length σ (m), default 0.
+        #[serde(default)]
+        relaxation_length_m: f64,
+    },
+    /// Fiala's brush model.
+    Fiala {
+        /// C_α per tyre (N/rad), at `nominal_load_n` if given.
+        cornering_stiffness_n_per_rad: f64,
+        /// F_z0 (N): makes C_α load-dependent; default none (constant C_α).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        nominal_load_n: Option<f64>,
+        /// p_Ky2: load of largest stiffness over F_z0, default 2.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        peak_load_ratio: Option<f64>,
+        /// Relaxation length σ (m), default 0.
+        #[serde(default)]
+        relaxation_length_m: f64,
+    },
+    /// Pacejka's Magic Formula.
+    MagicFormula {
+        /// C_α per tyre (N/rad), at `nominal_load_n` if given; or give `b`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        cornering_stiffness_n_per_rad: Option<f64>,
+        /// Legacy stiffness factor B (1/rad), C_α = B·C·μ·F_z; or give the stiffness.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        b: Option<f64>,
+        /// Shape factor C.
+        c: f64,
+        /// Curvature factor E (≤ 1).
+        e: f64,
+        /// F_z0 (N), with `cornering_stiffness_n_per_rad` only.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        nominal_load_n: Option<f64>,
+        /// p_Ky2, default 2.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        peak_load_ratio: Option<f64>,
+        /// Relaxation length σ (m), default 0.
+        #[serde(default)]
+        relaxation_length_m: f64,
+    },
+}
+
+/// p_Ky2 when a file gives a nominal load without it: the stiffness peaks
+/// at twice the nominal load.
+pub const DEFAULT_PEAK_LOAD_RATIO: f64 = 2.0;

@@ -17,9 +17,10 @@ pub use range::Range;
 
 use crate::physics::driver::{SpeedSpec, SteeringSpec};
 use crate::physics::terrain::{PatchSpec, Terrain};
+use crate::physics::tyre::{ForceLaw, StiffnessLaw, TyreModel};
 use crate::physics::vehicle::{Bodies, BodySpec, VehicleSpec};
 use crate::physics::Guard;
-use file::{SteeringFile, VehicleFile};
+use file::{SteeringFile, TyreFile, VehicleFile, DEFAULT_PEAK_LOAD_RATIO};
 use locate::FieldPositions;
 
 /// Largest scenario file accepted (bytes): scenarios are hand-written text.
@@ -325,14 +326,61 @@ fn vehicle(v: &VehicleFile) -> VehicleSpec {
             Bodies::Rigid(frame(v.body))
         },
         cg_height_m: v.cg_height_m,
-        front_tyre: v.front_tyre,
-        rear_tyre: v.rear_tyre,
+        front_tyre: tyre(&v.front_tyre),
+        rear_tyre: tyre(&v.rear_tyre),
         drive: v.drive,
         max_drive_force_n: v.max_drive_force_n,
         max_steering_rad: v.max_steering_deg.to_radians(),
         steering_rate_radps: v.steering_rate_degps.to_radians(),
         min_slip_speed_mps: v.min_slip_speed_mps,
         rolling_resistance: v.rolling_resistance,
+    }
+}
+
+/// The checked tyre of a file whose values passed [`check::violations`].
+fn tyre(t: &TyreFile) -> TyreModel {
+    let law = |k: f64, nominal: Option<f64>, ratio: Option<f64>| match nominal {
+        None => StiffnessLaw::Constant(k),
+        Some(fz0) => StiffnessLaw::pacejka(k, fz0, ratio.unwrap_or(DEFAULT_PEAK_LOAD_RATIO)),
+    };
+    match *t {
+        TyreFile::Linear {
+            cornering_stiffness_n_per_rad: k,
+            nominal_load_n,
+            peak_load_ratio,
+            relaxation_length_m,
+        } => TyreModel {
+            law: ForceLaw::Linear,
+            stiffness: law(k, nominal_load_n, peak_load_ratio),
+            relaxation_length_m,
+        },
+        TyreFile::Fiala {
+            cornering_stiffness_n_per_rad: k,
+            nominal_load_n,
+            peak_load_ratio,
+            relaxation_length_m,
+        } => TyreModel {
+            law: ForceLaw::Fiala,
+            stiffness: law(k, nominal_load_n, peak_load_ratio),
+            relaxation_length_m,
+        },
+        TyreFile::MagicFormula {
+            cornering_stiffness_n_per_rad: k,
+            b,
+            c,
+            e,
+            nominal_load_n,
+            peak_load_ratio,
+            relaxation_length_m,
+        } => TyreModel {
+            law: ForceLaw::MagicFormula { c, e },
+            stiffness: match (k, b) {
+                (Some(k), _) => law(k, nominal_load_n, peak_load_ratio),
+                (None, Some(b)) => StiffnessLaw::FollowsPeak { b },
+                (None, None) => unreachable!("checked: one of stiffness and b"),
+            },
+            relaxation_length_m,
+        },
     }
 }
 
