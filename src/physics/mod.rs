@@ -6,6 +6,7 @@
 //! controller ([`driver`]), combined through a friction ellipse.
 
 pub mod driver;
+pub mod rough_floor;
 pub mod sensors;
 pub mod terrain;
 pub mod tyre;

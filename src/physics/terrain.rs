@@ -1,4 +1,16 @@
-//! Terrain: friction patches as parry2d shapes on a ground of default μ.
+//! Terrain: patches as parry2d shapes on a ground of default μ, each with
+//! its friction, slope and rolling resistance, and an optional seeded rough
+//! floor ([`super::rough_floor`]) over all of it.
+//!
+//! **Slopes.** The world is the ground plane seen from above (developed: a
+//! metre on the slope is a metre in the plane). A patch's ground is tilted
+//! like a vehicle frame aligned with the patch x axis at pitch θ (the
+//! *grade*, rising along +x) and then roll φ (the *cross-slope*, rising to
+//! the left, +y), ISO 8855 Euler angles. Gravity per unit mass then has the
+//! in-plane components (−g sin θ, −g cos θ sin φ) in the patch frame and
+//! g cos θ cos φ on the normal: a wheel on the patch carries
+//! cos θ cos φ of its flat static load, and the body is pulled downhill by
+//! its mass times the in-plane part ([`Surface::gravity_mps2`]).
 //!
 //! **Overlap rule:** patches are layers painted in the order they are listed;
 //! where several contain a point, the *last* listed wins. A point exactly on a
@@ -8,6 +20,9 @@ use parry2d_f64::math::{Pose, Vector};
 use parry2d_f64::query::PointQuery;
 use parry2d_f64::shape::{Ball, ConvexPolygon, Cuboid};
 use serde::{Deserialize, Serialize};
+
+use super::rough_floor::{RoughFloor, RoughFloorSpec};
+use super::vehicle::GRAVITY_MPS2;
 
 /// The outline of a patch in its own frame (m).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -47,6 +62,12 @@ pub struct PatchSpec {
     pub angle_rad: f64,
     /// Outline.
     pub shape: PatchShape,
+    /// Grade θ (rad): the ground rises by tan θ along the patch x axis; |θ| < π/2.
+    pub grade_rad: f64,
+    /// Cross-slope φ (rad): the ground rises to the patch's left (+y); |φ| < π/2.
+    pub cross_slope_rad: f64,
+    /// Rolling-resistance coefficient on this patch; `None`: the vehicle's.
+    pub rolling_resistance: Option<f64>,
 }
 
 impl PatchSpec {
@@ -82,13 +103,15 @@ enum Shape {
 struct Patch {
     pose: Pose,
     shape: Shape,
-    mu: f64,
+    surface: Surface,
 }
 
-/// The ground: a default μ and the patches over it.
+/// The ground: a default μ, the patches over it and the rough floor.
 pub struct Terrain {
-    default_mu: f64,
+    ground: Surface,
     patches: Vec<Patch>,
+    rough: Option<RoughFloor>,
+    sloped: bool,
 }
 
 /// Why a patch cannot be built.
@@ -102,18 +125,66 @@ pub enum PatchError {
     },
 }
 
-/// Which surface a point lies on.
+/// Which surface a point lies on, and what it does to a wheel there.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Surface {
-    /// Friction coefficient there.
+    /// Friction coefficient there (with the rough floor's deviation).
     pub mu: f64,
     /// Index of the patch in the scenario's list, or `None` for the default ground.
     pub patch: Option<usize>,
+    /// The slope's share of the flat static load, cos θ cos φ.
+    pub slope_load_factor: f64,
+    /// The rough floor's factor on the quasi-static normal load, 1 + s_z f_z.
+    pub load_ripple: f64,
+    /// In-plane gravity per unit mass, world frame (m/s²): zero on the flat.
+    pub gravity_mps2: Vector,
+    /// Rolling-resistance coefficient of the patch; `None`: the vehicle's.
+    pub rolling_resistance: Option<f64>,
+}
+
+impl Surface {
+    /// A flat surface of friction `mu`.
+    pub fn flat(mu: f64, patch: Option<usize>) -> Self {
+        Self {
+            mu,
+            patch,
+            slope_load_factor: 1.0,
+            load_ripple: 1.0,
+            gravity_mps2: Vector::ZERO,
+            rolling_resistance: None,
+        }
+    }
+
+    /// The surface of `spec` (index `i`): gravity in the world frame from
+    /// the slope in the patch frame, rotated by the patch angle.
+    fn of_patch(spec: &PatchSpec, i: usize) -> Self {
+        let (st, ct) = spec.grade_rad.sin_cos();
+        let (sp, cp) = spec.cross_slope_rad.sin_cos();
+        let local = Vector::new(-GRAVITY_MPS2 * st, -GRAVITY_MPS2 * ct * sp);
+        let (sa, ca) = spec.angle_rad.sin_cos();
+        Self {
+            mu: spec.mu,
+            patch: Some(i),
+            slope_load_factor: ct * cp,
+            load_ripple: 1.0,
+            gravity_mps2: Vector::new(ca * local.x - sa * local.y, sa * local.x + ca * local.y),
+            rolling_resistance: spec.rolling_resistance,
+        }
+    }
 }
 
 impl Terrain {
     /// Builds the terrain; `specs` are assumed range-checked (μ > 0, sizes > 0).
     pub fn new(default_mu: f64, specs: &[PatchSpec]) -> Result<Self, PatchError> {
+        Self::with_rough_floor(default_mu, specs, None)
+    }
+
+    /// Builds the terrain with a rough floor over it.
+    pub fn with_rough_floor(
+        default_mu: f64,
+        specs: &[PatchSpec],
+        rough: Option<&RoughFloorSpec>,
+    ) -> Result<Self, PatchError> {
         let mut patches = Vec::with_capacity(specs.len());
         for (i, spec) in specs.iter().enumerate() {
             let shape = match &spec.shape {
@@ -135,36 +206,51 @@ impl Terrain {
             patches.push(Patch {
                 pose: Pose::new(Vector::new(spec.x_m, spec.y_m), spec.angle_rad),
                 shape,
-                mu: spec.mu,
+                surface: Surface::of_patch(spec, i),
             });
         }
+        let sloped = patches
+            .iter()
+            .any(|p| p.surface.gravity_mps2 != Vector::ZERO);
         Ok(Self {
-            default_mu,
+            ground: Surface::flat(default_mu, None),
             patches,
+            rough: rough.map(RoughFloor::new),
+            sloped,
         })
     }
 
+    /// True if some patch is sloped: only then does the step apply gravity.
+    pub fn is_sloped(&self) -> bool {
+        self.sloped
+    }
+
     /// The surface under world point (x, y) in m: the last listed patch that
-    /// contains it, else the default ground.
+    /// contains it, else the default ground; with the rough floor's μ and
+    /// load deviations there.
     pub fn surface_at(&self, x_m: f64, y_m: f64) -> Surface {
+        let mut surface = self.patch_surface_at(x_m, y_m);
+        if let Some(rough) = &self.rough {
+            let (dmu, dz) = rough.deviations(x_m, y_m);
+            surface.mu *= (1.0 + dmu).max(0.1);
+            surface.load_ripple = (1.0 + dz).max(0.0);
+        }
+        surface
+    }
+
+    fn patch_surface_at(&self, x_m: f64, y_m: f64) -> Surface {
         let p = Vector::new(x_m, y_m);
-        for (i, patch) in self.patches.iter().enumerate().rev() {
+        for patch in self.patches.iter().rev() {
             let inside = match &patch.shape {
                 Shape::Cuboid(s) => s.contains_point(&patch.pose, p),
                 Shape::Ball(s) => s.contains_point(&patch.pose, p),
                 Shape::Polygon(s) => s.contains_point(&patch.pose, p),
             };
             if inside {
-                return Surface {
-                    mu: patch.mu,
-                    patch: Some(i),
-                };
+                return patch.surface;
             }
         }
-        Surface {
-            mu: self.default_mu,
-            patch: None,
-        }
+        self.ground
     }
 }
 
@@ -203,7 +289,37 @@ mod tests {
             y_m: 0.0,
             angle_rad: 0.0,
             shape,
+            grade_rad: 0.0,
+            cross_slope_rad: 0.0,
+            rolling_resistance: None,
         }
+    }
+
+    /// A 10° grade on a patch turned by 90°: rising along world +y, so
+    /// gravity pulls along −y with g sin 10° and the load is cos 10°; a
+    /// cross-slope of 5° on the unturned patch pulls along −y with
+    /// g sin 5°.
+    #[test]
+    fn slope_gravity_and_load() {
+        let square = PatchShape::Rectangle {
+            width_m: 4.0,
+            height_m: 4.0,
+        };
+        let mut p = patch("ramp", 0.6, 0.0, square.clone());
+        p.angle_rad = 90f64.to_radians();
+        p.grade_rad = 10f64.to_radians();
+        let mut q = patch("bank", 0.6, 10.0, square);
+        q.cross_slope_rad = 5f64.to_radians();
+        let t = Terrain::new(0.8, &[p, q]).unwrap();
+        assert!(t.is_sloped());
+        let s = t.surface_at(0.0, 0.0);
+        let g = GRAVITY_MPS2;
+        assert!(s.gravity_mps2.x.abs() < 1e-12);
+        assert!((s.gravity_mps2.y + g * 10f64.to_radians().sin()).abs() < 1e-12);
+        assert!((s.slope_load_factor - 10f64.to_radians().cos()).abs() < 1e-15);
+        let b = t.surface_at(10.0, 0.0);
+        assert!((b.gravity_mps2.y + g * 5f64.to_radians().sin()).abs() < 1e-12);
+        assert_eq!(t.surface_at(30.0, 0.0), Surface::flat(0.8, None));
     }
 
     #[test]

@@ -1,12 +1,37 @@
 //! The force of one wheel on the ground over one step: its normal load with
-//! load transfer, its tyre slip angle, the lateral force of its tyre model,
-//! its share of the drive force and rolling resistance, combined through the
-//! friction ellipse. The step loop ([`super::world`]) applies the result to
-//! the rapier body that carries the wheel.
+//! load transfer, its tyre slip angle, the lateral force of its tyre model
+//! (lagged by the relaxation length), its share of the drive force and
+//! rolling resistance, combined through the friction ellipse. The step loop
+//! ([`super::world`]) applies the result to the rapier body that carries the
+//! wheel.
+//!
+//! # Load transfer
+//!
+//! The plane model has no roll or pitch degree of freedom, so the normal
+//! loads follow the quasi-static roll and pitch balance of a rigid vehicle
+//! (Gillespie 1992, ch. 2 and 8; Milliken & Milliken 1995, ch. 18) with the
+//! roll centres at the ground. What moves load is the ground's force on the
+//! vehicle at the CG height h: ΣF = m·a − m·g_plane, the body acceleration
+//! plus the in-plane part of gravity on a slope (on the flat it is m·a
+//! exactly). cosim takes these forces from the previous step (one step of
+//! delay, 1 ms by default, far below any roll or pitch period):
+//!
+//! * **lateral**, per axle: ΔF_z = ∓F_y,axle·h/t, the outer (for a slope,
+//!   downhill) wheel gaining. Each axle carries the transfer of its own
+//!   lateral force, which is a roll-stiffness distribution in proportion to
+//!   the axle forces; with ΣF_y,axle = m a_y the total transfer is m a_y h/t;
+//! * **fore-aft**, between the axles: ΔF_z = ±ΣF_x·h/L with ΣF_x = m a_x on
+//!   the flat, split over each axle's two wheels, the rear gaining under
+//!   drive and the front under braking.
+//!
+//! A wheel's load is then cos θ cos φ of its flat static load on a slope
+//! (the patch's load factor), plus these transfers, times the rough floor's
+//! load ripple; never negative (a wheel that lifts carries nothing).
 
 use rapier2d_f64::prelude::*;
 
-use super::tyre::friction_ellipse;
+use super::terrain::Surface;
+use super::tyre::{friction_ellipse, relax};
 use super::vehicle::{Axle, Wheel};
 use crate::trace::WheelSample;
 
@@ -34,13 +59,10 @@ pub struct LoadLevers {
 }
 
 impl LoadTransfer {
-    /// Normal load of wheel `w` (N): the static load plus the transfer from
-    /// the previous step's forces, lateral per axle with the roll centre at
-    /// the ground (ΔF_z = ∓F_y h / t, the outer wheel gaining) and fore-aft
-    /// between the axles (ΔF_z = ±F_x h / L, split over the axle's two
-    /// wheels, the rear gaining under drive); never negative (a wheel that
-    /// lifts carries nothing). Gillespie 1992, ch. 2 and 8.
-    pub fn normal_load_n(&self, w: &Wheel, levers: &LoadLevers) -> f64 {
+    /// Normal load of wheel `w` (N) on `surface`: the static load times the
+    /// slope's cos θ cos φ plus the transfers of the module doc, times the
+    /// rough floor's ripple, never negative.
+    pub fn normal_load_n(&self, w: &Wheel, levers: &LoadLevers, surface: &Surface) -> f64 {
         let h = levers.cg_height_m;
         let axle_fy = match w.axle {
             Axle::Front => self.front_fy_n,
@@ -52,7 +74,8 @@ impl LoadTransfer {
             Axle::Front => -half_fore_aft,
             Axle::Rear => half_fore_aft,
         };
-        (w.fz_static_n + lateral + longitudinal).max(0.0)
+        let static_n = w.fz_static_n * surface.slope_load_factor;
+        ((static_n + lateral + longitudinal) * surface.load_ripple).max(0.0)
     }
 
     /// Adds one wheel's world force `f` (N) on a body of rotation `rot` to
@@ -85,6 +108,16 @@ pub struct WheelInputs {
     pub min_slip_speed_mps: f64,
     /// Rolling-resistance coefficient.
     pub rolling_resistance: f64,
+    /// Time step (s), for the relaxation lag.
+    pub dt_s: f64,
+}
+
+/// What a wheel remembers from one step to the next.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WheelState {
+    /// The lagged lateral force before the friction ellipse (N); used only
+    /// by a tyre with a relaxation length.
+    pub fy_lagged_n: f64,
 }
 
 /// A wheel's force in the world (N) and what it records of it.
@@ -103,7 +136,10 @@ pub struct WheelForce {
 /// The force of wheel `w` for `inputs`: the tyre model's lateral force at the
 /// floored slip angle, the drive share and rolling resistance along the
 /// wheel, both scaled onto the friction ellipse if they exceed μF_z.
-pub fn wheel_force(w: &Wheel, inputs: &WheelInputs) -> WheelForce {
+///
+/// With a relaxation length σ > 0 the lateral force is the previous step's
+/// `state` lagged towards the tyre model's value ([`relax`], τ = σ/max(|v_long|, v_min)).
+pub fn wheel_force(w: &Wheel, inputs: &WheelInputs, state: &mut WheelState) -> WheelForce {
     let e = inputs.heading;
     let n = Vector::new(-e.y, e.x);
     let v = inputs.velocity_mps;
@@ -111,7 +147,18 @@ pub fn wheel_force(w: &Wheel, inputs: &WheelInputs) -> WheelForce {
     let vmin = inputs.min_slip_speed_mps;
     let slip = v_lat.atan2(v_long.abs().max(vmin));
     let fz = inputs.fz_n;
-    let fy = w.tyre.lateral_force_n(slip, fz, inputs.mu);
+    let mut fy = w.tyre.lateral_force_n(slip, fz, inputs.mu);
+    let sigma = w.tyre.relaxation_length_m;
+    if sigma > 0.0 {
+        fy = relax(
+            state.fy_lagged_n,
+            fy,
+            sigma,
+            v_long.abs().max(vmin),
+            inputs.dt_s,
+        );
+        state.fy_lagged_n = fy;
+    }
     // Rolling resistance opposes the rolling direction, faded in below v_min
     // so that it does not chatter at standstill.
     let rolling = -inputs.rolling_resistance * fz * (v_long / vmin).clamp(-1.0, 1.0);

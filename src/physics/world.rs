@@ -11,7 +11,7 @@ use super::driver::{interpolate, SpeedController, SpeedSpec, SteeringCommand};
 use super::sensors::read_kinematics;
 use super::terrain::Terrain;
 use super::vehicle::{Axle, Bodies, InitialState, VehicleBodies, VehicleSpec, Wheel};
-use super::wheel_force::{wheel_force, LoadLevers, LoadTransfer, WheelInputs};
+use super::wheel_force::{wheel_force, LoadLevers, LoadTransfer, WheelInputs, WheelState};
 use crate::trace::{Kinematics, Sample, WheelSample};
 
 /// Why a run stopped early.
@@ -73,6 +73,12 @@ pub struct Vehicle {
     gamma_rate_radps: f64,
     /// The previous step's forces, for the load transfer.
     transfer: LoadTransfer,
+    /// Each wheel's memory (relaxation), fl, fr, rl, rr.
+    states: [WheelState; 4],
+    /// Masses (kg) of the bodies carrying the front and the rear axle (both
+    /// the whole mass for AS and ES), for gravity on a slope.
+    front_mass_kg: f64,
+    rear_mass_kg: f64,
     /// Wheel steer angles (rad) for `steer_gamma_rad`, with their cos and sin.
     steer_gamma_rad: f64,
     steer_rad: [f64; 4],
@@ -126,8 +132,15 @@ impl Vehicle {
             world.bodies[h].recompute_mass_properties_from_colliders(&world.colliders);
         }
         let wheels = spec.wheels();
+        let (front_mass_kg, rear_mass_kg) = match spec.bodies {
+            Bodies::Rigid(b) => (b.mass_kg, b.mass_kg),
+            Bodies::Articulated { front, rear, .. } => (front.mass_kg, rear.mass_kg),
+        };
         Self {
             mass_kg: spec.mass_kg(),
+            states: [WheelState::default(); 4],
+            front_mass_kg,
+            rear_mass_kg,
             wheels,
             bodies,
             terrain,
@@ -264,6 +277,8 @@ impl Vehicle {
         let mut wheels = [WheelSample::default(); 4];
         let mut transfer = LoadTransfer::default();
         let mut total_force = Vector::ZERO;
+        // In-plane gravity under the front and the rear wheels (m/s², summed).
+        let mut gravity = [Vector::ZERO; 2];
         for handle in [self.bodies.rear, self.bodies.front] {
             let rb = &mut bodies[handle];
             rb.reset_forces(false);
@@ -280,7 +295,8 @@ impl Vehicle {
             // Wheel heading = body rotation ∘ steer angle.
             let (cd, sd) = self.steer_cs[i];
             let surface = self.terrain.surface_at(p.x, p.y);
-            let fz = self.transfer.normal_load_n(w, &levers);
+            gravity[usize::from(w.axle == Axle::Rear)] += surface.gravity_mps2;
+            let fz = self.transfer.normal_load_n(w, &levers, &surface);
             let f = wheel_force(
                 w,
                 &WheelInputs {
@@ -290,8 +306,12 @@ impl Vehicle {
                     mu: surface.mu,
                     drive_n: if w.driven { drive / n_driven } else { 0.0 },
                     min_slip_speed_mps: self.spec.min_slip_speed_mps,
-                    rolling_resistance: self.spec.rolling_resistance,
+                    rolling_resistance: surface
+                        .rolling_resistance
+                        .unwrap_or(self.spec.rolling_resistance),
+                    dt_s: self.dt_s,
                 },
+                &mut self.states[i],
             );
             total_force += f.force_n;
             transfer.add(w.axle, rot, f.force_n);
@@ -299,6 +319,25 @@ impl Vehicle {
             bodies[handle].add_force_at_point(f.force_n, p, true);
         }
         self.transfer = transfer;
+        if self.terrain.is_sloped() {
+            // Weight acts at each body's CG: its mass times the mean in-plane
+            // gravity under its wheels (exact on a uniform slope, a blend
+            // while a body straddles a patch edge).
+            let [front, rear] = gravity;
+            let pulls = if self.bodies.front == self.bodies.rear {
+                [(self.bodies.rear, (front + rear) * (self.rear_mass_kg / 4.0))]
+                    .into_iter()
+                    .chain(None)
+            } else {
+                [(self.bodies.front, front * (self.front_mass_kg / 2.0))]
+                    .into_iter()
+                    .chain(Some((self.bodies.rear, rear * (self.rear_mass_kg / 2.0))))
+            };
+            for (handle, f) in pulls {
+                bodies[handle].add_force(f, true);
+                total_force += f;
+            }
+        }
 
         Ok(kin.map(|kin| Sample {
             t_s: self.t_s,

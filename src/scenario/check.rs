@@ -66,6 +66,18 @@ pub const MIN_SLIP_SPEED_MPS: Range = Range::closed(0.01, 5.0, " m/s");
 pub const ROLLING_RESISTANCE: Range = Range::closed(0.0, 0.5, "");
 /// Friction coefficient.
 pub const MU: Range = Range::above(0.0, 2.0, "");
+/// A patch's grade or cross-slope: steeper than 60° (tan 60° = 1.73) no
+/// tyre's friction holds a vehicle, and 90° is a wall.
+pub const SLOPE_DEG: Range = Range::symmetric(60.0, " deg");
+/// The rough floor's correlation length: above zero (a field needs a
+/// length), up to 10 km.
+pub const CORRELATION_LENGTH_M: Range = Range::above(0.0, 1.0e4, " m");
+/// The rough floor's relative standard deviations of μ and of the load:
+/// beyond 0.5 the field would be clipped (μ ≥ 0.1 μ, F_z ≥ 0) for more than
+/// 2 % of the floor and no longer have the stated spread.
+pub const RELATIVE_STD: Range = Range::closed(0.0, 0.5, "");
+/// Number of Fourier modes of the rough floor (each costs a sin_cos per wheel per step).
+pub const MODES: Range = Range::closed(1.0, 1024.0, "");
 /// A world coordinate.
 pub const POSITION_M: Range = Range::symmetric(1e6, " m");
 /// A heading or patch rotation.
@@ -160,6 +172,7 @@ pub(super) fn violations(f: &ScenarioFile) -> Vec<Violation> {
     );
     check_vehicle(&mut c, &f.vehicle);
     check_terrain(&mut c, f);
+    check_rough_floor(&mut c, f);
     check_driver(&mut c, f);
     check_start(&mut c, f);
     if let Some(s) = f.analysis.steady_after_s {
@@ -378,6 +391,11 @@ fn check_terrain(c: &mut Checker, f: &ScenarioFile) {
         c.check(&at("x_m"), p.x_m, POSITION_M);
         c.check(&at("y_m"), p.y_m, POSITION_M);
         c.check(&at("angle_deg"), p.angle_deg, ANGLE_DEG);
+        c.check(&at("grade_deg"), p.grade_deg, SLOPE_DEG);
+        c.check(&at("cross_slope_deg"), p.cross_slope_deg, SLOPE_DEG);
+        if let Some(rr) = p.rolling_resistance {
+            c.check(&at("rolling_resistance"), rr, ROLLING_RESISTANCE);
+        }
         match &p.shape {
             PatchShape::Rectangle { width_m, height_m } => {
                 c.check(&at("shape.width_m"), *width_m, SIZE_M);
@@ -396,6 +414,27 @@ fn check_terrain(c: &mut Checker, f: &ScenarioFile) {
                 }
             }
         }
+    }
+}
+
+fn check_rough_floor(c: &mut Checker, f: &ScenarioFile) {
+    if let Some(r) = &f.terrain.rough_floor {
+        c.check(
+            "terrain.rough_floor.correlation_length_m",
+            r.correlation_length_m,
+            CORRELATION_LENGTH_M,
+        );
+        c.check(
+            "terrain.rough_floor.mu_relative_std",
+            r.mu_relative_std,
+            RELATIVE_STD,
+        );
+        c.check(
+            "terrain.rough_floor.load_relative_std",
+            r.load_relative_std,
+            RELATIVE_STD,
+        );
+        c.check("terrain.rough_floor.modes", r.modes as f64, MODES);
     }
 }
 

@@ -75,6 +75,12 @@ mod defaults {
     pub fn vmin() -> f64 {
         0.5
     }
+    pub fn seed() -> u64 {
+        1
+    }
+    pub fn modes() -> usize {
+        32
+    }
 }
 
 /// The ground: default μ and patches (the last listed wins where they overlap).
@@ -87,6 +93,9 @@ pub struct TerrainFile {
     /// Patches.
     #[serde(default)]
     pub patches: Vec<PatchFile>,
+    /// A seeded rough floor over the whole ground; default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rough_floor: Option<RoughFloorFile>,
 }
 
 impl Default for TerrainFile {
@@ -94,8 +103,30 @@ impl Default for TerrainFile {
         Self {
             default_mu: defaults::mu(),
             patches: Vec::new(),
+            rough_floor: None,
         }
     }
+}
+
+/// A rough floor as written: spatially correlated μ and load ripple
+/// (`physics::rough_floor`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoughFloorFile {
+    /// Seed of the random field, default 1.
+    #[serde(default = "defaults::seed")]
+    pub seed: u64,
+    /// Correlation length ℓ (m): the correlation is e^{−1/2} at distance ℓ.
+    pub correlation_length_m: f64,
+    /// Standard deviation of μ relative to the surface's μ, default 0.
+    #[serde(default)]
+    pub mu_relative_std: f64,
+    /// Standard deviation of the normal load relative to its quasi-static value, default 0.
+    #[serde(default)]
+    pub load_relative_std: f64,
+    /// Number of random Fourier modes, default 32.
+    #[serde(default = "defaults::modes")]
+    pub modes: usize,
 }
 
 /// Steering and speed commands.
@@ -209,6 +240,15 @@ pub struct PatchFile {
     pub angle_deg: f64,
     /// Outline.
     pub shape: PatchShape,
+    /// Grade (deg): the ground rises along the patch x axis, default 0.
+    #[serde(default)]
+    pub grade_deg: f64,
+    /// Cross-slope (deg): the ground rises to the patch's left (+y), default 0.
+    #[serde(default)]
+    pub cross_slope_deg: f64,
+    /// Rolling-resistance coefficient on this patch; default the vehicle's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_resistance: Option<f64>,
 }
 
 /// The steering command as written in the file (angles in degrees).

@@ -16,6 +16,7 @@ pub use file::ScenarioFile;
 pub use range::Range;
 
 use crate::physics::driver::{SpeedSpec, SteeringSpec};
+use crate::physics::rough_floor::RoughFloorSpec;
 use crate::physics::terrain::{PatchSpec, Terrain};
 use crate::physics::tyre::{ForceLaw, StiffnessLaw, TyreModel};
 use crate::physics::vehicle::{Bodies, BodySpec, VehicleSpec};
@@ -57,6 +58,8 @@ pub struct TerrainSpec {
     pub default_mu: f64,
     /// Patches; the last listed wins where they overlap.
     pub patches: Vec<PatchSpec>,
+    /// The rough floor over all of it.
+    pub rough_floor: Option<RoughFloorSpec>,
 }
 
 /// Steering and speed commands, checked (angles in radians).
@@ -136,8 +139,18 @@ impl Scenario {
                         y_m: p.y_m,
                         angle_rad: p.angle_deg.to_radians(),
                         shape: p.shape.clone(),
+                        grade_rad: p.grade_deg.to_radians(),
+                        cross_slope_rad: p.cross_slope_deg.to_radians(),
+                        rolling_resistance: p.rolling_resistance,
                     })
                     .collect(),
+                rough_floor: f.terrain.rough_floor.as_ref().map(|r| RoughFloorSpec {
+                    seed: r.seed,
+                    correlation_length_m: r.correlation_length_m,
+                    mu_relative_std: r.mu_relative_std,
+                    load_relative_std: r.load_relative_std,
+                    modes: r.modes,
+                }),
             },
             driver: DriverSpec {
                 steering: match &f.driver.steering {
@@ -263,8 +276,12 @@ impl Scenario {
 
     /// Builds the terrain (patches already checked convex).
     pub fn build_terrain(&self) -> Terrain {
-        Terrain::new(self.terrain.default_mu, &self.terrain.patches)
-            .expect("patches were checked convex")
+        Terrain::with_rough_floor(
+            self.terrain.default_mu,
+            &self.terrain.patches,
+            self.terrain.rough_floor.as_ref(),
+        )
+        .expect("patches were checked convex")
     }
 
     /// The fastest tyre time constant (s) at the slip-speed floor v_min: for
