@@ -5,13 +5,16 @@ use std::path::Path;
 
 use crate::Result;
 
-use super::vehicles::{VehicleParams, CAR_CF, CAR_CR};
+use super::vehicles::{
+    load_sensitive, VehicleParams, CAR_CF, CAR_CR, CAR_FZ_FRONT_N, CAR_FZ_REAR_N,
+};
 use super::{mean_cv, run_all, Report, Size};
 use crate::analysis::Summary;
 use crate::format::{csv_text, fixed, md_table};
 use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::{per_general, per_k};
 use crate::report::plot::{panels_to_svg, Chart, Series};
+use crate::scenario::file::TyreFile;
 
 struct Case {
     group: &'static str,
@@ -20,13 +23,29 @@ struct Case {
     params: VehicleParams,
 }
 
-fn fiala(c: f64) -> String {
-    format!("Fiala(cornering_stiffness_n_per_rad: {c:?})")
+/// Load-sensitive Fiala tyres of the reference car, front and rear.
+fn fiala() -> (String, String) {
+    (
+        load_sensitive("Fiala", CAR_CF, CAR_FZ_FRONT_N),
+        load_sensitive("Fiala", CAR_CR, CAR_FZ_REAR_N),
+    )
 }
 
-/// Magic Formula with B·C·D equal to `c` at μ = 1 and load `fz` (C = 1.3, E = −0.5).
+/// Magic Formula with slope `c` at zero slip at nominal load `fz` (C = 1.3,
+/// E = −0.5): the same B·C·D as the legacy B = c/(1.3 fz) at μ = 1.
 fn magic(c: f64, fz: f64) -> String {
-    format!("MagicFormula(b: {:?}, c: 1.3, e: -0.5)", c / (1.3 * fz))
+    format!(
+        "MagicFormula(cornering_stiffness_n_per_rad: {c:?}, nominal_load_n: {fz:?}, c: 1.3, e: -0.5)"
+    )
+}
+
+/// The constant-C_α linear tyres the reports used before load-sensitive
+/// tyres, front and rear: the comparison for what changed.
+fn constant_linear() -> (String, String) {
+    (
+        format!("Linear(cornering_stiffness_n_per_rad: {CAR_CF:?})"),
+        format!("Linear(cornering_stiffness_n_per_rad: {CAR_CR:?})"),
+    )
 }
 
 fn cases(size: Size) -> Vec<Case> {
@@ -55,8 +74,7 @@ fn cases(size: Size) -> Vec<Case> {
     }
     for mu in size.pick(vec![0.2, 0.3, 0.5, 0.8, 1.0], vec![0.3]) {
         let mut p = base(8.0, "Radius(40.0)");
-        p.front_tyre = fiala(CAR_CF);
-        p.rear_tyre = fiala(CAR_CR);
+        (p.front_tyre, p.rear_tyre) = fiala();
         p.mu = mu;
         c.push(Case {
             group: "C: friction (Fiala tyres)",
@@ -86,18 +104,25 @@ fn cases(size: Size) -> Vec<Case> {
             params: p,
         });
     }
-    let (fzf, fzr) = (
-        1500.0 * 9.81 * 1.43 / 2.6 / 2.0,
-        1500.0 * 9.81 * (2.6 - 1.43) / 2.6 / 2.0,
-    );
+    for h in size.pick(vec![0.0, 0.3, 0.55, 0.8], vec![0.8]) {
+        let mut p = base(8.0, "Radius(40.0)");
+        p.cg_height_m = h;
+        c.push(Case {
+            group: "G: CG height (load transfer)",
+            label: format!("h = {h} m"),
+            x: h,
+            params: p,
+        });
+    }
+    let (fzf, fzr) = (CAR_FZ_FRONT_N, CAR_FZ_REAR_N);
     for (v, r) in size.pick(vec![(8.0, 40.0), (12.0, 25.0)], vec![(12.0, 25.0)]) {
         for (name, ft, rt) in [
             (
                 "linear",
-                format!("Linear(cornering_stiffness_n_per_rad: {CAR_CF:?})"),
-                format!("Linear(cornering_stiffness_n_per_rad: {CAR_CR:?})"),
+                load_sensitive("Linear", CAR_CF, fzf),
+                load_sensitive("Linear", CAR_CR, fzr),
             ),
-            ("fiala", fiala(CAR_CF), fiala(CAR_CR)),
+            ("fiala", fiala().0, fiala().1),
             ("magic formula", magic(CAR_CF, fzf), magic(CAR_CR, fzr)),
         ] {
             let mut p = base(v, &format!("Radius({r:?})"));
@@ -114,19 +139,58 @@ fn cases(size: Size) -> Vec<Case> {
     c
 }
 
-/// Builds the report.
+/// Sweeps D (load), E (CG) and G (CG height) again with the constant-C_α
+/// linear tyres the reports used before: not part of the fits, only the
+/// comparison of what load-sensitive tyres changed.
+fn constant_c_cases(size: Size) -> Vec<Case> {
+    cases(size)
+        .into_iter()
+        .filter(|c| ['D', 'E', 'G'].iter().any(|g| c.group.starts_with(*g)))
+        .map(|mut c| {
+            (c.params.front_tyre, c.params.rear_tyre) = constant_linear();
+            c
+        })
+        .collect()
+}
+
 /// The LHD of `mine_turn.ron` on uniform ground of its default μ (wet
 /// concrete), at several speeds on its R = 15 m turn: the physically
 /// consistent percentages of the vehicle class the paper's kα = 66.19 %,
 /// kβ = 16.62 % come from. Rows: speed (m/s) and its summary.
-fn lhd(scenarios_dir: &Path, size: Size) -> Result<Vec<(f64, Summary)>> {
+/// With `constant_c` the tyres lose their load law (C_α fixed at its
+/// nominal value), as the LHD ran before load-sensitive tyres.
+fn lhd(scenarios_dir: &Path, size: Size, constant_c: bool) -> Result<Vec<(f64, Summary)>> {
     let base = crate::scenario::load(&scenarios_dir.join("mine_turn.ron"))?;
+    let strip = |t: &mut TyreFile| match t {
+        TyreFile::Linear {
+            nominal_load_n,
+            peak_load_ratio,
+            ..
+        }
+        | TyreFile::Fiala {
+            nominal_load_n,
+            peak_load_ratio,
+            ..
+        }
+        | TyreFile::MagicFormula {
+            nominal_load_n,
+            peak_load_ratio,
+            ..
+        } => {
+            *nominal_load_n = None;
+            *peak_load_ratio = None;
+        }
+    };
     let speeds = size.pick(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], vec![4.0]);
     let scen = speeds
         .iter()
         .map(|&v| {
             base.edited(|f| {
                 f.name = format!("lhd_{v}");
+                if constant_c {
+                    strip(&mut f.vehicle.front_tyre);
+                    strip(&mut f.vehicle.rear_tyre);
+                }
                 f.terrain.patches.clear();
                 f.driver.speed = crate::physics::driver::SpeedSpec::Constant(v);
                 f.start.speed_mps = None;
@@ -403,8 +467,63 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
             .collect();
         let _ = writeln!(md, "- **Friction matters only near the limit.** With Fiala tyres at V = 8 m/s, R = 40 m, kα relative to μ = 1: {}. In the linear range slip does not depend on μ; it grows as a_y approaches μg.", parts.join(", "));
     }
-    if let (Some(d), Some(e), Some(t)) = (cv('D'), cv('E'), cv('F')) {
-        let _ = writeln!(md, "- **Load, CG and tyres move it too:** kα CV {:.1} % over a 0.7–1.6× mass range (k ∝ m/C), {:.1} % over CG positions 0.9–1.7 m (kα {}–{}), {:.1} % across tyre models and operating points.", 100.0 * d.0, 100.0 * e.0, fixed(e.2 .0, 4), fixed(e.2 .1, 4), 100.0 * t.0);
+    // What load-sensitive tyres changed: sweeps D, E, G against the same
+    // runs with the constant-C_α tyres of before.
+    let before_cases = constant_c_cases(size);
+    let before_scen: Vec<_> = before_cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c.params.scenario(&format!("slip_constant_c_{i}")))
+        .collect::<Result<Vec<_>>>()?;
+    let before = run_all(&before_scen)?;
+    let spread = |cs: &[Case], rs: &[Summary], g: char, which: usize| {
+        let v: Vec<f64> = cs
+            .iter()
+            .zip(rs)
+            .filter(|(c, _)| c.group.starts_with(g))
+            .map(|(_, s)| if which == 0 { k(s).0 } else { k(s).1 })
+            .collect();
+        let (_, cv) = mean_cv(&v);
+        (
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            100.0 * cv,
+        )
+    };
+    let now_then = |g: char, which: usize| {
+        let (a, b, cv) = spread(&cases, &res, g, which);
+        let (a0, b0, cv0) = spread(&before_cases, &before, g, which);
+        format!(
+            "{}–{} (CV {cv:.1} %; constant C_α: {}–{}, CV {cv0:.1} %)",
+            fixed(a, 4),
+            fixed(b, 4),
+            fixed(a0, 4),
+            fixed(b0, 4)
+        )
+    };
+    if size == Size::Full {
+        let _ = writeln!(md, "- **Load and CG move it, less with load-sensitive tyres.** Pacejka's load law (C_α grows less than F_z; nominal loads at the reference car's static loads) against the constant C_α of the linear bicycle model, same runs. Over a 0.7–1.6× mass range kα runs {}, kβ {}: a heavier car loads its tyres to a higher stiffness, so k grows less than m/C. Over CG positions 0.9–1.7 m kα runs {}, kβ {}: the more loaded axle is also the stiffer one.", now_then('D', 0), now_then('D', 1), now_then('E', 0), now_then('E', 1));
+        let _ = writeln!(md, "- **Load transfer now matters below the limit.** Raising the CG from 0 to 0.8 m (V = 8 m/s, R = 40 m, a_y = 0.15 g) moves kα over {} and kβ over {}. With constant C_α the load transfer cannot change the slip below saturation (the outer wheel gains what the inner loses at the same stiffness); with load-sensitive tyres it lowers each axle's stiffness (C(F_z + ΔF) + C(F_z − ΔF) < 2C(F_z)) and both slips grow.", now_then('G', 0), now_then('G', 1));
+    }
+    if let Some(t) = cv('F') {
+        let _ = writeln!(
+            md,
+            "- **Tyres move it too:** kα CV {:.1} % across tyre models and operating points.",
+            100.0 * t.0
+        );
+    }
+    for (key, g, x) in [("load_m2400", 'D', 2400.0), ("cg_height_0.8", 'G', 0.8)] {
+        let find = |cs: &[Case], rs: &[Summary]| {
+            cs.iter()
+                .zip(rs)
+                .find(|(c, _)| c.group.starts_with(g) && c.x == x)
+                .map(|(_, s)| k(s))
+        };
+        if let (Some(now), Some(then)) = (find(&cases, &res), find(&before_cases, &before)) {
+            rep.keys.push((format!("{key}_k_alpha"), now.0));
+            rep.keys.push((format!("{key}_k_beta"), now.1));
+            rep.keys.push((format!("{key}_constant_c_k_alpha"), then.0));
+        }
     }
     let all_ka: Vec<f64> = res.iter().map(|s| k(s).0).collect();
     let (ka_lo, ka_hi) = (
@@ -422,7 +541,8 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let sub = |v: &[f64]| linear_idx.iter().map(|&i| v[i]).collect::<Vec<f64>>();
     let (lp, lc) = (sub(&err_pct), sub(&err_comp));
     let _ = writeln!(md, "- **Over speed and radius alone (sweeps A and B, linear tyres, {} runs):** fixed percentages mean |error| {:.2e} (max {:.2e}); compliance {:.2e} (max {:.2e}). The compliance model carries across speed; the percentages do not.", linear_idx.len(), mean_cv(&lp).0, max(&lp), mean_cv(&lc).0, max(&lc));
-    let lhd_rows = lhd(scenarios_dir, size)?;
+    let lhd_rows = lhd(scenarios_dir, size, false)?;
+    let lhd_before = lhd(scenarios_dir, size, true)?;
     if let Some((_, s)) = lhd_rows.iter().find(|(v, _)| *v == 4.0) {
         rep.keys
             .push(("lhd_v4_k_alpha".into(), s.k_alpha.unwrap_or(f64::NAN)));
@@ -437,15 +557,38 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         .iter()
         .map(|(_, s)| s.k_beta.unwrap_or(f64::NAN))
         .collect();
+    let range_pct = |v: &[f64]| {
+        format!(
+            "{:.1}–{:.1} %",
+            100.0 * v.iter().copied().fold(f64::INFINITY, f64::min),
+            100.0 * v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        )
+    };
+    let before_k: Vec<f64> = lhd_before
+        .iter()
+        .map(|(_, s)| s.k_alpha.unwrap_or(f64::NAN))
+        .collect();
+    let before_kb: Vec<f64> = lhd_before
+        .iter()
+        .map(|(_, s)| s.k_beta.unwrap_or(f64::NAN))
+        .collect();
+    if let Some((_, s)) = lhd_before.iter().find(|(v, _)| *v == 4.0) {
+        rep.keys.push((
+            "lhd_v4_constant_c_k_alpha".into(),
+            s.k_alpha.unwrap_or(f64::NAN),
+        ));
+    }
     let _ = writeln!(
         md,
-        "- **The loader itself.** The 46 t articulated LHD of `mine_turn.ron` (Fiala tyres, μ = 0.55) on its R = 15 m turn at 1–6 m/s: kα = {:.1}–{:.1} %, kβ = {:.1}–{:.1} %, kβ/kα = {:.3}–{:.3}, against the 66.19 % and 16.62 % the paper quotes for an LHD. This tyre-force model reproduces neither that magnitude at mine speeds nor the kα ≫ kβ split; the measured percentages may carry effects it leaves out (tyre and frame compliance, a rough floor, the statistical filter that estimated them) — an open question, not a verdict on them.",
+        "- **The loader itself.** The 46 t articulated LHD of `mine_turn.ron` (load-sensitive Fiala tyres at its static wheel loads, CG 1.5 m high, so lateral and fore-aft load transfer, μ = 0.55) on its R = 15 m turn at 1–6 m/s: kα = {:.1}–{:.1} %, kβ = {:.1}–{:.1} %, kβ/kα = {:.3}–{:.3} (with the constant C_α of before and the same load transfer: kα = {}, kβ = {}), against the 66.19 % and 16.62 % the paper quotes for an LHD. This tyre-force model reproduces neither that magnitude at mine speeds nor the kα ≫ kβ split; the measured percentages may carry effects it leaves out (tyre and frame compliance, the statistical filter that estimated them) — an open question, not a verdict on them.",
         100.0 * lhd_k.iter().copied().fold(f64::INFINITY, f64::min),
         100.0 * lhd_k.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         100.0 * lhd_kb.iter().copied().fold(f64::INFINITY, f64::min),
         100.0 * lhd_kb.iter().copied().fold(f64::NEG_INFINITY, f64::max),
         lhd_kb.iter().zip(&lhd_k).map(|(b, a)| b / a).fold(f64::INFINITY, f64::min),
         lhd_kb.iter().zip(&lhd_k).map(|(b, a)| b / a).fold(f64::NEG_INFINITY, f64::max),
+        range_pct(&before_k),
+        range_pct(&before_kb),
     );
     let _ = writeln!(md, "\n**When to rely on the paper's model.** Slip is a fixed percentage of the steering angle only at one speed, one load and CG, one set of tyres, and lateral accelerations well inside the friction limit. Then k does not depend on the radius, and eq. (7)–(9) with one (kα, kβ) predict the PER. Across speeds k scales as V²/(L + K V²); near the friction limit it grows; a k measured in one regime must not be carried to another. Slip proportional to lateral acceleration (a cornering compliance, the linear bicycle model's own law) holds across speed and radius, and is the better model to carry.\n");
     let _ = writeln!(md, "## Spread of k by sweep\n");

@@ -21,6 +21,8 @@ pub struct VehicleParams {
     pub wheelbase_m: f64,
     /// CG ahead of the rear axle (m).
     pub cg_ahead_of_rear_m: f64,
+    /// CG height (m); 0 (the reference car) gives static loads only.
+    pub cg_height_m: f64,
     /// RON of the front tyre model.
     pub front_tyre: String,
     /// RON of the rear tyre model.
@@ -43,10 +45,25 @@ pub struct VehicleParams {
 pub const CAR_CF: f64 = 50_000.0;
 /// See [`CAR_CF`].
 pub const CAR_CR: f64 = 60_000.0;
+/// Static load of one front wheel of the reference car (N): the nominal
+/// load at which its tyres have [`CAR_CF`].
+pub const CAR_FZ_FRONT_N: f64 = 1500.0 * 9.81 * 1.43 / 2.6 / 2.0;
+/// Static load of one rear wheel of the reference car (N), for [`CAR_CR`].
+pub const CAR_FZ_REAR_N: f64 = 1500.0 * 9.81 * (2.6 - 1.43) / 2.6 / 2.0;
+
+/// A tyre of law `law` ("Linear", "Fiala") with stiffness `c` (N/rad) at
+/// nominal load `fz0` (N), Pacejka's load law with the default p_Ky2 = 2.
+pub fn load_sensitive(law: &str, c: f64, fz0: f64) -> String {
+    format!("{law}(cornering_stiffness_n_per_rad: {c:?}, nominal_load_n: {fz0:?})")
+}
 
 impl VehicleParams {
     /// The reference car: 1500 kg, 2500 kg·m², L = 2.6 m, CG 1.43 m ahead of
-    /// the rear axle (55 % front), linear tyres of 50 and 60 kN/rad, μ = 1.
+    /// the rear axle (55 % front), linear load-sensitive tyres of 50 and
+    /// 60 kN/rad at its static wheel loads, μ = 1. At its own mass and CG
+    /// and without load transfer (CG height 0) they are the constant-C_α
+    /// tyres of the linear bicycle model; a heavier car or a moved CG loads
+    /// them off their nominal load.
     pub fn car(kind: GeometryKind, speed_mps: f64, steering: &str) -> Self {
         Self {
             kind,
@@ -54,8 +71,9 @@ impl VehicleParams {
             yaw_inertia_kgm2: 2500.0,
             wheelbase_m: 2.6,
             cg_ahead_of_rear_m: 1.43,
-            front_tyre: format!("Linear(cornering_stiffness_n_per_rad: {CAR_CF:?})"),
-            rear_tyre: format!("Linear(cornering_stiffness_n_per_rad: {CAR_CR:?})"),
+            cg_height_m: 0.0,
+            front_tyre: load_sensitive("Linear", CAR_CF, CAR_FZ_FRONT_N),
+            rear_tyre: load_sensitive("Linear", CAR_CR, CAR_FZ_REAR_N),
             mu: 1.0,
             speed_mps,
             steering: steering.to_string(),
@@ -121,6 +139,7 @@ impl VehicleParams {
         geometry: {geometry},
         track_m: 1.5,
         {bodies}
+        cg_height_m: {h:?},
         front_tyre: {ft},
         rear_tyre: {rt},
         drive: {drive},
@@ -134,6 +153,7 @@ impl VehicleParams {
 )"#,
             duration = self.duration_s,
             dt = self.dt_s,
+            h = self.cg_height_m,
             ft = self.front_tyre,
             rt = self.rear_tyre,
             mu = self.mu,
