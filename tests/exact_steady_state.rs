@@ -88,12 +88,24 @@ const TOL: f64 = 5e-4;
 // The exact steady-state model
 // ---------------------------------------------------------------------------
 
-/// The simulator's lateral-force laws (`src/physics/tyre.rs`), written again.
+/// The simulator's lateral-force laws (`src/physics/tyre.rs`), written again:
+/// constant C_α, or C_α at the nominal load [`NOMINAL_LOAD`] with Pacejka's
+/// load law C(F_z) = C₀ r (p² + 1)/(p² + r²), r = F_z/F_z0, p = p_Ky2 = 2
+/// (the schema's default), i.e. p_Ky1 F_z0 sin(2 atan(F_z/(p F_z0))).
 #[derive(Debug, Clone, Copy)]
 enum Tyre {
     Linear(f64),
     Fiala(f64),
+    LinearLoad(f64),
+    FialaLoad(f64),
 }
+
+/// The nominal load F_z0 of the load-sensitive tyres (N): between the AS
+/// car's static front (4047 N) and rear (3311 N) wheel loads, so that the
+/// static loads already sit off it.
+const NOMINAL_LOAD: f64 = 3500.0;
+/// p_Ky2 of the load-sensitive tyres: the schema's default.
+const PEAK_LOAD_RATIO: f64 = 2.0;
 
 impl Tyre {
     /// f(s), odd, with the lateral force −f(s): load `fz`, friction `mu`.
@@ -102,9 +114,10 @@ impl Tyre {
         if d == 0.0 {
             return 0.0;
         }
+        let c = self.stiffness(fz);
         match self {
-            Tyre::Linear(c) => (c * s).clamp(-d, d),
-            Tyre::Fiala(c) => {
+            Tyre::Linear(_) | Tyre::LinearLoad(_) => (c * s).clamp(-d, d),
+            Tyre::Fiala(_) | Tyre::FialaLoad(_) => {
                 let z = s.tan();
                 if z.abs() < 3.0 * d / c {
                     c * z - c * c * z.abs() * z / (3.0 * d) + c.powi(3) * z.powi(3) / (27.0 * d * d)
@@ -115,16 +128,24 @@ impl Tyre {
         }
     }
 
-    fn stiffness(self) -> f64 {
+    /// C_α (N/rad) at load `fz` (N).
+    fn stiffness(self, fz: f64) -> f64 {
         match self {
             Tyre::Linear(c) | Tyre::Fiala(c) => c,
+            Tyre::LinearLoad(c) | Tyre::FialaLoad(c) => {
+                let (r, p2) = (fz / NOMINAL_LOAD, PEAK_LOAD_RATIO * PEAK_LOAD_RATIO);
+                c * r * (p2 + 1.0) / (p2 + r * r)
+            }
         }
     }
 
     fn ron(self) -> String {
+        let load = format!(", nominal_load_n: {NOMINAL_LOAD:?}");
         match self {
             Tyre::Linear(c) => format!("Linear(cornering_stiffness_n_per_rad: {c:?})"),
             Tyre::Fiala(c) => format!("Fiala(cornering_stiffness_n_per_rad: {c:?})"),
+            Tyre::LinearLoad(c) => format!("Linear(cornering_stiffness_n_per_rad: {c:?}{load})"),
+            Tyre::FialaLoad(c) => format!("Fiala(cornering_stiffness_n_per_rad: {c:?}{load})"),
         }
     }
 }
@@ -662,9 +683,11 @@ impl Case {
     fn bicycle(&self, v: f64, gamma: f64, a_y: f64) -> [f64; 3] {
         let (m, x) = self.mass_and_cg();
         let l = self.length();
+        // Axle stiffness at the static loads.
+        let w = m * G;
         let (cf, cr) = (
-            2.0 * (self.tyre)(C_FRONT).stiffness(),
-            2.0 * (self.tyre)(C_REAR).stiffness(),
+            2.0 * (self.tyre)(C_FRONT).stiffness(w * x / l / 2.0),
+            2.0 * (self.tyre)(C_REAR).stiffness(w * (l - x) / l / 2.0),
         );
         let k = (m / l) * (x / cf - (l - x) / cr);
         let (cos, turn) = match self.geometry {
@@ -975,4 +998,90 @@ fn solver_tends_to_linear_bicycle_theory_as_steering_vanishes() {
             );
         }
     }
+}
+
+/// Load-sensitive tyres (Pacejka's law, F_z0 = 3500 N) with load transfer
+/// (h = 0.55 m) in all three geometries, linear and Fiala, 0.2–0.45 g: here
+/// the load transfer changes the slip below saturation (the inner wheel
+/// loses more stiffness than the outer gains), and the exact model without
+/// it is off by more than 10× the bound (`assert_discriminates`).
+#[test]
+fn load_sensitive_tyres_match_exact_steady_state() {
+    check(&[
+        Case::new(
+            "as_ls_linear",
+            AS,
+            Tyre::LinearLoad,
+            CG_HEIGHT,
+            1.0,
+            10.0,
+            8.0,
+        ),
+        Case::new("as_ls_fiala", AS, Tyre::FialaLoad, CG_HEIGHT, 0.9, 8.0, 8.0),
+        Case::new(
+            "es_ls_fiala",
+            ES,
+            Tyre::FialaLoad,
+            CG_HEIGHT,
+            0.9,
+            8.0,
+            5.24,
+        ),
+        Case::new(
+            "rs_ls_linear",
+            RS,
+            Tyre::LinearLoad,
+            CG_HEIGHT,
+            1.0,
+            15.0,
+            5.4,
+        ),
+    ]);
+}
+
+/// The understeer gradient K = (γR − L)/V² (rad per m/s², from
+/// R = (L + K V²)/γ) of the AS car with load-sensitive tyres and load
+/// transfer (h = 0.55 m) at γ = 5°, 10 and 14 m/s (0.32 and 0.58 g),
+/// measured from the simulated R, against the same expression of the exact
+/// steady state at the measured V and γ. K's relative error is R's
+/// amplified by γR/(K V²) (≈ 15 at 10 m/s, ≈ 6 at 14 m/s); R agrees to
+/// ≤ 1e-4 in the load-sensitive cases above, so the bound is 2e-3
+/// (measured 1e-4 and 2e-4). The case discriminates: the exact model
+/// without load transfer misses K by more than 10× the bound (5.6 % and
+/// 18 %): with load-sensitive tyres the load transfer raises the
+/// understeer, growing with a_y, which constant C_α cannot show (the linear
+/// bicycle model's K, 1.795e-3, is that of every a_y).
+#[test]
+fn understeer_gradient_with_load_transfer_and_load_sensitive_tyres() {
+    let tol = 2e-3;
+    let mut failures = Vec::new();
+    for speed in [10.0, 14.0] {
+        let case = Case::new("as_ls_k", AS, Tyre::LinearLoad, CG_HEIGHT, 1.0, 5.0, speed);
+        let m = run(&case);
+        let s = case.model(m.v, m.gamma).solve();
+        let l = case.length();
+        let k_of = |r: f64| (m.gamma * r - l) / (m.v * m.v);
+        let (k_sim, k_exact) = (k_of(m.radius), k_of(s.radius));
+        let mut flat = case.model(m.v, m.gamma);
+        flat.cg_height = 0.0;
+        let k_flat = k_of(flat.solve().radius);
+        let k_bicycle = k_of(case.bicycle(m.v, m.gamma, s.lat_accel)[2]);
+        eprintln!(
+            "V {:.2} m/s a_y {:.3} g: K simulated {k_sim:.6e}, exact {k_exact:.6e} (rel. {:+.2e}); exact without load transfer {k_flat:.6e} (rel. {:+.2e}), linear bicycle at static loads {k_bicycle:.6e} (rel. {:+.2e})",
+            m.v,
+            m.lat_accel / G,
+            rel(k_sim, k_exact),
+            rel(k_flat, k_exact),
+            rel(k_bicycle, k_exact)
+        );
+        assert!(
+            rel(k_flat, k_exact).abs() > 10.0 * tol,
+            "the case does not discriminate: load transfer changes K by {:+.2e}",
+            rel(k_flat, k_exact)
+        );
+        if rel(k_sim, k_exact).abs() > tol {
+            failures.push(format!("V = {speed}: {:+.2e}", rel(k_sim, k_exact)));
+        }
+    }
+    assert!(failures.is_empty(), "K beyond {tol:e}: {failures:?}");
 }
