@@ -1,12 +1,22 @@
 //! The physics step loop of each geometry as `cosim run` drives it: 1000
 //! steps per iteration with a sample recorded every 10th step (the default
 //! 10 ms output at dt = 1 ms), world construction excluded, as steps/s.
+//! Then each wheel–ground option on the Ackermann turn: constant-C_α
+//! linear tyres (the baseline), load-sensitive ones (the committed file),
+//! relaxation length, a sloped patch under the whole turn, a rough floor.
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 
 const STEPS: u64 = 1000;
+
+/// A RON value as scenario files write it (implicit `Some`).
+fn ron_value<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ron::error::SpannedError> {
+    ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .from_str(text)
+}
 
 fn step_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("step_loop");
@@ -21,6 +31,51 @@ fn step_loop(c: &mut Criterion) {
             .join("scenarios")
             .join(format!("{name}.ron"));
         let scenario = cosim::scenario::load(&path).expect("committed scenarios are valid");
+        group.bench_function(name, |b| {
+            b.iter_batched(
+                || cosim::pipeline::build(&scenario),
+                |mut sim| {
+                    for i in 0..STEPS {
+                        std::hint::black_box(
+                            sim.step_recording(i % 10 == 0).expect("no divergence"),
+                        );
+                    }
+                    sim
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    }
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron");
+    let base = cosim::scenario::load(&path).expect("committed scenarios are valid");
+    let constant = "Linear(cornering_stiffness_n_per_rad: 7850.0)";
+    let options: [(&str, &dyn Fn(&mut cosim::scenario::ScenarioFile)); 4] = [
+        ("option_constant_c", &|f| {
+            f.vehicle.front_tyre = ron_value(constant).unwrap();
+            f.vehicle.rear_tyre = ron_value(constant).unwrap();
+        }),
+        ("option_relaxation", &|f| {
+            let t = "Linear(cornering_stiffness_n_per_rad: 7850.0, nominal_load_n: 981.0, relaxation_length_m: 0.3)";
+            f.vehicle.front_tyre = ron_value(t).unwrap();
+            f.vehicle.rear_tyre = ron_value(t).unwrap();
+        }),
+        ("option_slope", &|f| {
+            f.terrain.patches = ron_value(
+                "[(name: \"bank\", mu: 0.8, shape: Circle(radius_m: 50.0), grade_deg: 3.0, cross_slope_deg: 2.0, rolling_resistance: 0.02)]",
+            )
+            .unwrap();
+        }),
+        ("option_rough_floor", &|f| {
+            f.terrain.rough_floor = Some(
+                ron_value(
+                    "(seed: 1, correlation_length_m: 2.0, mu_relative_std: 0.1, load_relative_std: 0.05)",
+                )
+                .unwrap(),
+            );
+        }),
+    ];
+    for (name, edit) in options {
+        let scenario = base.edited(edit).expect("valid option");
         group.bench_function(name, |b| {
             b.iter_batched(
                 || cosim::pipeline::build(&scenario),
