@@ -11,6 +11,9 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughpu
 
 const STEPS: u64 = 1000;
 
+/// An edit of a scenario file.
+type Edit = dyn Fn(&mut cosim::scenario::ScenarioFile);
+
 /// A RON value as scenario files write it (implicit `Some`).
 fn ron_value<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ron::error::SpannedError> {
     ron::Options::default()
@@ -49,7 +52,7 @@ fn step_loop(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron");
     let base = cosim::scenario::load(&path).expect("committed scenarios are valid");
     let constant = "Linear(cornering_stiffness_n_per_rad: 7850.0)";
-    let options: [(&str, &dyn Fn(&mut cosim::scenario::ScenarioFile)); 4] = [
+    let options: [(&str, &Edit); 4] = [
         ("option_constant_c", &|f| {
             f.vehicle.front_tyre = ron_value(constant).unwrap();
             f.vehicle.rear_tyre = ron_value(constant).unwrap();
