@@ -302,6 +302,12 @@ fn check_case(path: &Path, expect: Expect, what: &str) {
                 !msg.contains('\n'),
                 "mutation {what}: more than one line: {msg}"
             );
+            if let Some(range) = &e.valid_range {
+                assert!(
+                    msg.contains(range.as_str()),
+                    "mutation {what}: {range} not in {msg}"
+                );
+            }
         }
     }
 }
@@ -398,6 +404,46 @@ fn targeted_messages() {
             "{to}: expected line {line}: {msg}"
         );
     }
+}
+
+/// A range violation carries its field path and valid range apart from the
+/// message (the Python package's `ScenarioError.field`, `.valid_range`).
+#[test]
+fn violations_carry_field_and_valid_range() {
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/mine_turn.ron"),
+    )
+    .unwrap();
+    let cases = [
+        (
+            "mu: 0.2,",
+            "mu: 0.0,",
+            "terrain.patches[1].mu",
+            Some("(0, 2]"),
+        ),
+        (
+            "Radius(15.0)",
+            "AngleDeg(50.0)",
+            "driver.steering",
+            Some("[-42, 42] deg"),
+        ),
+        ("dt_s: 0.001,", "dt_s: 0.02,", "dt_s", None),
+        ("name: \"mine_turn\"", "name: \"../x\"", "name", None),
+    ];
+    for (from, to, field, range) in cases {
+        let e = cosim::scenario::parse(&base.replacen(from, to, 1)).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some(field), "{to}: {e}");
+        if let Some(range) = range {
+            assert_eq!(e.valid_range.as_deref(), Some(range), "{to}: {e}");
+        }
+        if let Some(r) = &e.valid_range {
+            assert!(e.message.contains(r.as_str()), "{to}: {e}");
+        }
+    }
+    let name = cosim::scenario::parse(&base.replacen("name: \"mine_turn\"", "name: \"../x\"", 1));
+    assert_eq!(name.unwrap_err().valid_range, None);
+    let syntax = cosim::scenario::parse("Scenario(name: ").unwrap_err();
+    assert_eq!((syntax.field, syntax.valid_range), (None, None));
 }
 
 /// A 100 MB file is refused at once, without reading it into a parser.

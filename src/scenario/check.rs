@@ -4,7 +4,7 @@
 use super::file::{ScenarioFile, SteeringFile, VehicleFile};
 use super::range::Range;
 use super::Violation;
-use crate::kinematics::{steering_for_radius, Geometry};
+use crate::kinematics::{steering_for_radius, Geometry, KinematicsError};
 use crate::physics::driver::{PathSpec, SpeedSpec};
 use crate::physics::terrain::{is_convex, PatchShape};
 use crate::physics::tyre::TyreModel;
@@ -86,15 +86,27 @@ impl Checker {
         self.out.push(Violation {
             path: path.to_string(),
             message,
+            valid_range: None,
+        });
+    }
+
+    /// A violation whose message names the valid range `valid` as written.
+    fn fail_range(&mut self, path: &str, message: String, valid: String) {
+        debug_assert!(message.contains(&valid), "{message} names {valid}");
+        self.out.push(Violation {
+            path: path.to_string(),
+            message,
+            valid_range: Some(valid),
         });
     }
 
     /// `value` must lie in `range`.
     fn check(&mut self, path: &str, value: f64, range: Range) {
         if !range.contains(value) {
-            self.fail(
+            self.fail_range(
                 path,
                 format!("{path} = {value} is outside its valid range {range}"),
+                range.to_string(),
             );
         }
     }
@@ -102,9 +114,10 @@ impl Checker {
     /// `value` must lie in `range`; `why` names where the range comes from.
     fn check_because(&mut self, path: &str, value: f64, range: Range, why: &str) {
         if !range.contains(value) {
-            self.fail(
+            self.fail_range(
                 path,
                 format!("{path} = {value} is outside its valid range {range} ({why})"),
+                range.to_string(),
             );
         }
     }
@@ -133,12 +146,14 @@ pub(super) fn violations(f: &ScenarioFile) -> Vec<Violation> {
     if DURATION_S.contains(f.duration_s) && DT_S.contains(f.dt_s) {
         let steps = f.duration_s / f.dt_s;
         if steps > MAX_STEPS {
-            c.fail(
+            let valid = format!("[1, {MAX_STEPS:e}] steps");
+            c.fail_range(
                 "duration_s",
                 format!(
-                    "duration_s / dt_s = {} / {} = {steps:.3e} steps is outside its valid range [1, {MAX_STEPS:e}] steps (raise dt_s or shorten duration_s)",
+                    "duration_s / dt_s = {} / {} = {steps:.3e} steps is outside its valid range {valid} (raise dt_s or shorten duration_s)",
                     f.duration_s, f.dt_s
                 ),
+                valid,
             );
         }
     }
@@ -339,7 +354,8 @@ fn check_driver(c: &mut Checker, f: &ScenarioFile) {
     let lock = f.vehicle.max_steering_deg;
     let within_lock = |c: &mut Checker, path: &str, g_deg: f64| {
         if !(g_deg.is_finite() && g_deg.abs() <= lock) {
-            c.fail(path, format!("{path} = {g_deg} deg is beyond the steering lock: valid range [-{lock}, {lock}] deg (vehicle.max_steering_deg)"));
+            let valid = format!("[-{lock}, {lock}] deg");
+            c.fail_range(path, format!("{path} = {g_deg} deg is beyond the steering lock: valid range {valid} (vehicle.max_steering_deg)"), valid);
         }
     };
     let times = |c: &mut Checker, path: &str, pts: &[(f64, f64)]| {
@@ -355,11 +371,24 @@ fn check_driver(c: &mut Checker, f: &ScenarioFile) {
     match &f.driver.steering {
         SteeringFile::Radius(r) => {
             if !(r.is_finite() && r.abs() >= 0.1 && r.abs() <= 1e5) {
-                c.fail("driver.steering", format!("driver.steering radius = {r} m is outside its valid range 0.1 m <= |R| <= 1e5 m"));
+                let valid = "0.1 m <= |R| <= 1e5 m".to_string();
+                c.fail_range(
+                    "driver.steering",
+                    format!("driver.steering radius = {r} m is outside its valid range {valid}"),
+                    valid,
+                );
             } else {
                 match steering_for_radius(&f.vehicle.geometry, *r) {
                     Ok(g) => within_lock(c, "driver.steering", g.to_degrees()),
-                    Err(e) => c.fail("driver.steering", format!("driver.steering: {e}")),
+                    Err(e) => {
+                        let message = format!("driver.steering: {e}");
+                        match e {
+                            KinematicsError::RadiusUnreachable { valid, .. } => {
+                                c.fail_range("driver.steering", message, valid)
+                            }
+                            _ => c.fail("driver.steering", message),
+                        }
+                    }
                 }
             }
         }

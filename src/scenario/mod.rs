@@ -37,6 +37,12 @@ pub struct ScenarioError {
     pub col: usize,
     /// What is wrong, naming the field and its valid range.
     pub message: String,
+    /// Path of the field at fault (`vehicle.body.mass_kg`), where the
+    /// error is a range violation of one field; `None` for a syntax error.
+    pub field: Option<String>,
+    /// The field's valid range as the message writes it (`(0, 1000000] kg`),
+    /// where it has one.
+    pub valid_range: Option<String>,
 }
 
 /// One range violation before it is located in a file.
@@ -47,6 +53,8 @@ pub struct Violation {
     pub path: String,
     /// Message naming the field and its valid range.
     pub message: String,
+    /// The valid range as the message writes it, where it has one.
+    pub valid_range: Option<String>,
 }
 
 /// The ground, checked.
@@ -170,13 +178,14 @@ impl Scenario {
         // the fastest tyre time constant.
         let tau = s.tyre_time_constant_s();
         if s.file.dt_s > tau {
+            let valid = Range::closed(check::DT_S.lo, (tau * 1e6).floor() / 1e6, " s");
             return Err(Violation {
                 path: "dt_s".into(),
                 message: format!(
-                    "dt_s = {} is too large for stable tyre dynamics: valid range {}, the upper bound the fastest tyre time constant m·v_min/C_α at vehicle.min_slip_speed_mps (lower dt_s or raise min_slip_speed_mps)",
+                    "dt_s = {} is too large for stable tyre dynamics: valid range {valid}, the upper bound the fastest tyre time constant m·v_min/C_α at vehicle.min_slip_speed_mps (lower dt_s or raise min_slip_speed_mps)",
                     s.file.dt_s,
-                    Range::closed(check::DT_S.lo, (tau * 1e6).floor() / 1e6, " s")
                 ),
+                valid_range: Some(valid.to_string()),
             });
         }
         Ok(s)
@@ -343,6 +352,8 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         line,
         col,
         message,
+        field: None,
+        valid_range: None,
     };
     let meta =
         std::fs::metadata(path).map_err(|e| err(1, 1, format!("cannot read the file: {e}")))?;
@@ -386,6 +397,8 @@ pub fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         line,
         col,
         message,
+        field: None,
+        valid_range: None,
     };
     let options =
         ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
@@ -394,6 +407,10 @@ pub fn parse(text: &str) -> Result<Scenario, ScenarioError> {
         .map_err(|e| located(e.span.start.line, e.span.start.col, e.code.to_string()))?;
     Scenario::from_file(file).map_err(|v| {
         let pos = FieldPositions::scan(text).find(&v.path);
-        located(pos.line, pos.col, v.message)
+        ScenarioError {
+            field: Some(v.path),
+            valid_range: v.valid_range,
+            ..located(pos.line, pos.col, v.message)
+        }
     })
 }

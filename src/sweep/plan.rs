@@ -148,6 +148,8 @@ impl Plan {
             line,
             col,
             message,
+            field: None,
+            valid_range: None,
         };
         let text = std::fs::read_to_string(path)
             .map_err(|e| err(1, 1, format!("cannot read the sweep file: {e}")))?;
@@ -158,7 +160,10 @@ impl Plan {
         let at = |field: &str| crate::scenario::locate::FieldPositions::scan(&text).find(field);
         let fail = |field: &str, message: String| {
             let p = at(field);
-            err(p.line, p.col, message)
+            ScenarioError {
+                field: Some(field.to_string()),
+                ..err(p.line, p.col, message)
+            }
         };
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&sweep.base);
         let meta = std::fs::metadata(&base_path).map_err(|e| {
