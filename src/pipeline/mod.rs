@@ -10,6 +10,6 @@ pub use run::{
     analyse_trace, run_and_analyse, run_to_folder, write_outcome, Outcome, RunFailure, PLOT_SAMPLES,
 };
 pub use simulate::{
-    build, patch_names, settings, simulate, simulate_batch, simulate_each, vehicle_setup,
-    PartialRun,
+    build, patch_names, settings, simulate, simulate_batch, simulate_each, simulate_each_while,
+    vehicle_setup, PartialRun,
 };

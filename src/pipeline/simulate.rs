@@ -143,6 +143,27 @@ pub fn simulate_each(s: &Scenario, mut each: impl FnMut(Sample)) -> Result<(), D
     Ok(())
 }
 
+/// [`simulate_each`] that can be given up: `each` returns `false` to stop
+/// the run before its next step (a cancelled notebook cell, say). Returns
+/// whether the run reached its end; the samples it made are those of
+/// [`simulate_each`], up to the stop.
+pub fn simulate_each_while(
+    s: &Scenario,
+    mut each: impl FnMut(Sample) -> bool,
+) -> Result<bool, Diverged> {
+    let mut sim = build(s);
+    let stride = s.output_stride();
+    let steps = s.steps();
+    for i in 0..=steps {
+        if let Some(sample) = sim.step_recording(i.is_multiple_of(stride) || i == steps)? {
+            if !each(sample) {
+                return Ok(false);
+            }
+        }
+    }
+    Ok(true)
+}
+
 /// Names of a scenario's patches, for the `patch` index of a wheel sample.
 pub fn patch_names(s: &Scenario) -> Vec<String> {
     s.terrain().patches.iter().map(|p| p.name.clone()).collect()
@@ -160,5 +181,39 @@ pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
     match result {
         Ok(()) => Ok(trace),
         Err(error) => Err(Box::new(PartialRun { error, trace })),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Stopping early keeps exactly the samples made so far, and a run not
+    /// stopped equals [`simulate`] (the Python package relies on both).
+    #[test]
+    fn a_stopped_run_is_a_prefix_of_the_full_run() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/paper_turn_ackermann.ron"
+        );
+        let s = crate::scenario::load(std::path::Path::new(path))
+            .unwrap()
+            .edited(|f| f.duration_s = 2.0)
+            .unwrap();
+        let full = simulate(&s).unwrap().samples;
+        let mut all = Vec::new();
+        assert!(simulate_each_while(&s, |x| {
+            all.push(x);
+            true
+        })
+        .unwrap());
+        assert_eq!(all, full);
+        let mut some = Vec::new();
+        assert!(!simulate_each_while(&s, |x| {
+            some.push(x);
+            some.len() < 7
+        })
+        .unwrap());
+        assert_eq!(some[..], full[..7]);
     }
 }
