@@ -121,6 +121,33 @@ fn a_wrong_field_path_is_bad_input() {
     );
 }
 
+/// A sweep stopped before its first chunk writes nothing and leaves no
+/// partial file; one never stopped writes what `run_sweep` writes.
+#[test]
+fn a_stopped_sweep_leaves_no_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = cosim::sweep::Plan::load(&small_sweep(dir.path())).unwrap();
+    let opts = |out: &str| cosim::sweep::SweepOptions {
+        out: dir.path().join(out),
+        threads: 1,
+        shard: None,
+        traces: false,
+        progress: false,
+    };
+    let stopped = cosim::sweep::run_sweep_while(&plan, &opts("stopped"), &|| false).unwrap();
+    assert!(stopped.is_none());
+    let left: Vec<_> = std::fs::read_dir(dir.path().join("stopped/small"))
+        .unwrap()
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+    let (path, stats) = cosim::sweep::run_sweep_while(&plan, &opts("whole"), &|| true)
+        .unwrap()
+        .unwrap();
+    assert_eq!(stats.runs, 12);
+    let (again, _) = cosim::sweep::run_sweep(&plan, &opts("again")).unwrap();
+    assert_eq!(std::fs::read(path).unwrap(), std::fs::read(again).unwrap());
+}
+
 /// Vehicles batched into one rapier world give exactly the samples they give
 /// alone: every geometry, different terrains and run lengths in one batch.
 #[test]

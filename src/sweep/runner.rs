@@ -227,6 +227,17 @@ pub fn rows_path(plan: &Plan, opts: &SweepOptions) -> PathBuf {
 
 /// Runs the sweep (or its shard) and writes its rows atomically.
 pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStats)> {
+    Ok(run_sweep_while(plan, opts, &|| true)?.expect("never stopped"))
+}
+
+/// [`run_sweep`] that can be given up: `keep_going` is asked before each
+/// chunk of runs (threads × [`MAX_BATCH`]); when it says `false` the
+/// partial rows are removed, nothing is written, and the result is `None`.
+pub fn run_sweep_while(
+    plan: &Plan,
+    opts: &SweepOptions,
+    keep_going: &dyn Fn() -> bool,
+) -> Result<Option<(PathBuf, SweepStats)>> {
     let t0 = std::time::Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads)
@@ -268,6 +279,12 @@ pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStat
         seconds: 0.0,
     };
     for part in mine.chunks(chunk) {
+        if !keep_going() {
+            bar.finish_and_clear();
+            drop(out);
+            std::fs::remove_file(&tmp).at(&tmp)?;
+            return Ok(None);
+        }
         let results = pool.install(|| execute_chunk(plan, part, opts, &runs_dir, threads))?;
         for (line, steps, ok) in results {
             out.write_all(line.as_bytes()).at(&tmp)?;
@@ -282,7 +299,7 @@ pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStat
     drop(out);
     std::fs::rename(&tmp, &target).at(&target)?;
     stats.seconds = t0.elapsed().as_secs_f64();
-    Ok((target, stats))
+    Ok(Some((target, stats)))
 }
 
 /// Joins shard files into one runs.csv, rows in run order, byte-identical to
