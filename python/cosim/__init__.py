@@ -67,13 +67,21 @@ def _pandas():
 
 def _table(columns) -> Table:
     """A DataFrame (or dict of numpy arrays) of ``[(name, values)]`` from
-    the extension: numbers arrive as numpy arrays, text as lists."""
+    the extension: numbers arrive as numpy arrays, text as lists. A repeated
+    name gets ``.1``, ``.2``, … as ``pandas.read_csv`` gives it (runs.csv
+    has a ``tyre`` axis and the summary's ``tyre``, say)."""
+    seen: Dict[str, int] = {}
+    named = {}
+    for name, values in columns:
+        n = seen.get(name, 0)
+        seen[name] = n + 1
+        named[name if n == 0 else f"{name}.{n}"] = values
     pd = _pandas()
     if pd is not None:
-        return pd.DataFrame({name: values for name, values in columns})
+        return pd.DataFrame(named)
     return {
         name: values if isinstance(values, np.ndarray) else np.asarray(values, dtype=str)
-        for name, values in columns
+        for name, values in named.items()
     }
 
 
@@ -225,7 +233,10 @@ def sweep(
 ) -> Table:
     """Runs a parameter sweep, as ``cosim sweep``, and returns its runs.csv:
     one row per run, ``run`` (int64), the axis values, ``status`` (``ok``,
-    ``invalid: …``, ``diverged: …``), then the summary.csv columns.
+    ``invalid: …``, ``diverged: …``), then the summary.csv columns. Each
+    column is typed as ``pandas.read_csv`` types it (int64, float64 with NaN
+    for an empty cell, bool, else str), and a name used twice (an axis named
+    like a summary column) is ``name.1`` the second time.
 
     Args:
         path: the sweep file (RON).
