@@ -184,3 +184,37 @@ pub fn simulate(s: &Scenario) -> Result<Trace, Box<PartialRun>> {
         Err(error) => Err(Box::new(PartialRun { error, trace })),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Stopping early keeps exactly the samples made so far, and a run not
+    /// stopped equals [`simulate`] (the Python package relies on both).
+    #[test]
+    fn a_stopped_run_is_a_prefix_of_the_full_run() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenarios/paper_turn_ackermann.ron"
+        );
+        let s = crate::scenario::load(std::path::Path::new(path))
+            .unwrap()
+            .edited(|f| f.duration_s = 2.0)
+            .unwrap();
+        let full = simulate(&s).unwrap().samples;
+        let mut all = Vec::new();
+        assert!(simulate_while(&s, |x| {
+            all.push(x);
+            true
+        })
+        .unwrap());
+        assert_eq!(all, full);
+        let mut some = Vec::new();
+        assert!(!simulate_while(&s, |x| {
+            some.push(x);
+            some.len() < 7
+        })
+        .unwrap());
+        assert_eq!(some[..], full[..7]);
+    }
+}
