@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 use crate::analysis::AnalysisError;
 use crate::kinematics::KinematicsError;
+use crate::log::LogError;
 use crate::physics::Diverged;
 use crate::scenario::{ScenarioError, Violation};
 
@@ -25,6 +26,9 @@ pub enum Error {
     /// Other bad input (a flag, a shard, a value list), with the reason.
     #[error("{0}")]
     BadInput(String),
+    /// A log that cannot be read: its file and row.
+    #[error(transparent)]
+    Log(#[from] LogError),
     /// A point where the paper's model has no value.
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
@@ -78,7 +82,7 @@ impl Error {
     /// True where the cause is the user's input (exit code 2).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            Self::Scenario(_) | Self::Violation(_) | Self::BadInput(_) => true,
+            Self::Scenario(_) | Self::Violation(_) | Self::BadInput(_) | Self::Log(_) => true,
             Self::Context { source, .. } => source.is_bad_input(),
             _ => false,
         }

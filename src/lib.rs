@@ -24,6 +24,8 @@ pub mod cli;
 pub mod error;
 pub mod format;
 pub mod kinematics;
+pub mod log;
+pub mod measured;
 pub mod physics;
 pub mod pipeline;
 pub mod report;

@@ -17,7 +17,11 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("physics", &["kinematics", "trace"]),
     ("analysis", &["kinematics", "trace"]),
     ("scenario", &["kinematics", "physics"]),
-    ("error", &["analysis", "kinematics", "physics", "scenario"]),
+    ("log", &["kinematics", "scenario", "trace"]),
+    (
+        "error",
+        &["analysis", "kinematics", "log", "physics", "scenario"],
+    ),
     (
         "report",
         &[
@@ -42,6 +46,21 @@ const ALLOWED: &[(&str, &[&str])] = &[
         ],
     ),
     (
+        "measured",
+        &[
+            "analysis",
+            "error",
+            "format",
+            "kinematics",
+            "log",
+            "physics",
+            "pipeline",
+            "report",
+            "scenario",
+            "trace",
+        ],
+    ),
+    (
         "sweep",
         &[
             "error", "format", "physics", "pipeline", "report", "scenario", "trace",
@@ -54,6 +73,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "error",
             "format",
             "kinematics",
+            "log",
+            "measured",
             "physics",
             "pipeline",
             "report",
@@ -66,6 +87,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "error",
             "format",
             "kinematics",
+            "log",
+            "measured",
             "pipeline",
             "report",
             "scenario",

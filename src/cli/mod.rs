@@ -1,6 +1,7 @@
 //! The command line: one file per subcommand, each with `run(args)`.
 
 pub mod check;
+pub mod log;
 pub mod paper;
 pub mod per;
 pub mod run;
@@ -38,6 +39,8 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Join the shard outputs of a sweep into one runs.csv.
     Merge(sweep::MergeArgs),
+    /// Analyse measured logs like simulated runs: V, γ, α, β from the pose.
+    Log(log::Args),
     /// Regenerate the validation reports under validation/.
     Validate(validate::Args),
 }
@@ -51,6 +54,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => sweep::merge(a),
+        Command::Log(a) => log::run(a),
         Command::Validate(a) => validate::run(a),
     }
 }

@@ -29,6 +29,23 @@ fn deg(x: f64) -> f64 {
     x.to_degrees()
 }
 
+/// What a report says about where its trace came from.
+#[derive(Debug, Clone)]
+pub struct ReportHead {
+    /// Title and the paths plot's name (the scenario or the log).
+    pub name: String,
+    /// The paragraph under the title.
+    pub intro: String,
+    /// Terrain areas drawn under the paths.
+    pub areas: Vec<Area>,
+    /// Legend of the trace's own path ("physics (rapier)", "measured (log)").
+    pub truth_label: String,
+    /// Whether the slip plot shows the μ under each axle.
+    pub with_mu: bool,
+    /// The closing line naming the data files.
+    pub data_note: String,
+}
+
 /// summary.csv, the plots and report.md of a run into `stage`.
 pub fn write_summary_and_report(
     stage: &StagedDir,
@@ -42,7 +59,30 @@ pub fn write_summary_and_report(
     w.write_record(super::summary::header())?;
     w.write_record(super::summary::row(summary))?;
     w.flush().at(&path)?;
+    let head = ReportHead {
+        name: s.name().to_string(),
+        intro: format!(
+            "The measured slip angles α (rear) and β (front) of a rapier2d run of the {} vehicle, fed through the paper's kinematic model (eq. (1), (3), (5)), against the physics path. Steady part: t ≥ {} s ({} samples).",
+            s.vehicle().geometry.name(),
+            a.steady_after_s,
+            a.steady.samples
+        ),
+        areas: terrain_areas(s),
+        truth_label: "physics (rapier)".into(),
+        with_mu: true,
+        data_note: "Data: `trace.csv` (one row per sample), `summary.csv`.".into(),
+    };
+    write_plots_and_report(stage, &head, trace, a, summary)
+}
 
+/// The plots and report.md of an analysed trace into `stage`.
+pub fn write_plots_and_report(
+    stage: &StagedDir,
+    head: &ReportHead,
+    trace: &Trace,
+    a: &Analysis,
+    summary: &Summary,
+) -> Result<()> {
     let samples = &trace.samples;
     let t: Vec<f64> = samples.iter().map(|x| x.t_s).collect();
     let xy = |poses: &[crate::kinematics::Pose]| {
@@ -50,7 +90,7 @@ pub fn write_summary_and_report(
     };
     let mut paths = vec![
         Series::new(
-            "physics (rapier)",
+            head.truth_label.as_str(),
             samples.iter().map(|x| (x.kin.x_m, x.kin.y_m)).collect(),
         ),
         Series::new(
@@ -73,11 +113,11 @@ pub fn write_summary_and_report(
         (
             "paths.svg",
             Chart {
-                title: format!("{}: rear-axle paths over the terrain", s.name()),
+                title: format!("{}: rear-axle paths over the terrain", head.name),
                 x_label: "x (m)".into(),
                 y_label: "y (m)".into(),
                 series: paths,
-                areas: terrain_areas(s),
+                areas: head.areas.clone(),
                 equal_aspect: true,
                 ..Default::default()
             },
@@ -88,7 +128,7 @@ pub fn write_summary_and_report(
                 title: "slip angles and the μ under each axle".into(),
                 x_label: "t (s)".into(),
                 y_label: "angle (deg) / μ × 10".into(),
-                series: vec![
+                series: [
                     Series::new(
                         "α (deg)",
                         samples
@@ -119,7 +159,12 @@ pub fn write_summary_and_report(
                             .collect(),
                     )
                     .dashed(),
-                ],
+                ]
+                .into_iter()
+                .enumerate()
+                .filter(|(i, _)| *i < 2 || head.with_mu)
+                .map(|(_, x)| x)
+                .collect(),
                 ..Default::default()
             },
         ),
@@ -179,7 +224,7 @@ pub fn write_summary_and_report(
         std::fs::write(&path, chart.to_svg()?).at(&path)?;
     }
     let path = stage.path("report.md");
-    std::fs::write(&path, markdown(s, a, summary)).at(&path)?;
+    std::fs::write(&path, markdown(head, summary)).at(&path)?;
     Ok(())
 }
 
@@ -251,16 +296,10 @@ pub fn key_figures(s: &Summary) -> Vec<(String, String)> {
     ]
 }
 
-fn markdown(s: &Scenario, a: &Analysis, summary: &Summary) -> String {
+fn markdown(head: &ReportHead, summary: &Summary) -> String {
     let mut md = String::new();
-    let _ = writeln!(md, "# {} — co-simulation report\n", s.name());
-    let _ = writeln!(
-        md,
-        "The measured slip angles α (rear) and β (front) of a rapier2d run of the {} vehicle, fed through the paper's kinematic model (eq. (1), (3), (5)), against the physics path. Steady part: t ≥ {} s ({} samples).\n",
-        s.vehicle().geometry.name(),
-        a.steady_after_s,
-        a.steady.samples
-    );
+    let _ = writeln!(md, "# {} — co-simulation report\n", head.name);
+    let _ = writeln!(md, "{}\n", head.intro);
     let _ = writeln!(md, "| figure | value |\n|---|---|");
     for (k, v) in key_figures(summary) {
         let _ = writeln!(md, "| {k} | {v} |");
@@ -275,6 +314,6 @@ fn markdown(s: &Scenario, a: &Analysis, summary: &Summary) -> String {
     let _ = writeln!(md, "## Slip angles and friction\n\n![slip](slip.svg)\n");
     let _ = writeln!(md, "## Position errors\n\n![errors](errors.svg)\n");
     let _ = writeln!(md, "## Slip percentages\n\n![k](k.svg)\n");
-    let _ = writeln!(md, "Data: `trace.csv` (one row per sample), `summary.csv`.");
+    let _ = writeln!(md, "{}", head.data_note);
     md
 }

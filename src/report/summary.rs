@@ -113,3 +113,45 @@ pub fn header() -> Vec<&'static str> {
 pub fn row(s: &Summary) -> Vec<String> {
     crate::format::row(COLUMNS, s)
 }
+
+/// The columns of log_summary.csv: those of summary.csv that apply to a
+/// measured log, `scenario` renamed `log`.
+pub const LOG_COLUMNS: [&str; 17] = [
+    "log",
+    "geometry",
+    "duration_s",
+    "distance_m",
+    "steering_deg",
+    "v_mean_mps",
+    "lat_accel_mean_mps2",
+    "alpha_mean_deg",
+    "beta_mean_deg",
+    "k_alpha",
+    "k_beta",
+    "radius_ideal_m",
+    "radius_measured_m",
+    "per_measured",
+    "per_predicted",
+    "ideal_final_error_m",
+    "percentage_final_error_m",
+];
+
+/// The header of log_summary.csv.
+pub fn log_header() -> Vec<&'static str> {
+    LOG_COLUMNS.to_vec()
+}
+
+/// One row of log_summary.csv.
+pub fn log_row(s: &Summary) -> Vec<String> {
+    LOG_COLUMNS
+        .iter()
+        .map(|&name| {
+            let name = if name == "log" { "scenario" } else { name };
+            let c = COLUMNS
+                .iter()
+                .find(|c| c.name == name)
+                .expect("every log column is a summary column");
+            (c.cell)(s)
+        })
+        .collect()
+}

@@ -210,3 +210,51 @@ pub fn write(out: impl Write, trace: &Trace, analysis: Option<&Analysis>) -> Res
     w.flush().map_err(|e| crate::Error::io("trace.csv", e))?;
     Ok(())
 }
+
+/// The columns of trace.csv that a measured log has (no wheel forces, no
+/// drive force, no μ).
+pub const LOG_SAMPLE_COLUMNS: [&str; 13] = [
+    "t_s",
+    "x_m",
+    "y_m",
+    "theta_deg",
+    "v_mps",
+    "gamma_deg",
+    "gamma_rate_degps",
+    "alpha_deg",
+    "beta_deg",
+    "yaw_rate_degps",
+    "radius_m",
+    "curvature_1pm",
+    "lat_accel_mps2",
+];
+
+fn log_columns() -> impl Iterator<Item = &'static Column<Sample>> {
+    SAMPLE_COLUMNS
+        .iter()
+        .filter(|c| LOG_SAMPLE_COLUMNS.contains(&c.name))
+}
+
+/// The header of log_trace.csv: the columns of trace.csv that apply to a
+/// log, the reported speed, then the three models' columns.
+pub fn log_header() -> Vec<String> {
+    let mut h: Vec<String> = log_columns().map(|c| c.name.to_string()).collect();
+    h.push("speed_reported_mps".into());
+    for m in MODELS {
+        h.extend(MODEL_COLUMNS.iter().map(|c| format!("{m}_{}", c.name)));
+    }
+    h
+}
+
+/// One row of log_trace.csv (`speed_reported_mps`: NaN for none).
+pub fn log_row(s: &Sample, speed_reported_mps: f64, m: &ModelPoints) -> Vec<String> {
+    let mut row: Vec<String> = log_columns().map(|c| (c.cell)(s)).collect();
+    row.push(num(speed_reported_mps));
+    for p in [Some(m.replay), Some(m.ideal), m.percentage] {
+        match p {
+            Some(p) => row.extend(crate::format::row(MODEL_COLUMNS, &p)),
+            None => row.extend(std::iter::repeat_n(String::new(), MODEL_COLUMNS.len())),
+        }
+    }
+    row
+}

@@ -1,0 +1,235 @@
+//! From a log's rows to the paper's quantities: the pose moved to the
+//! rear-axle midpoint, smoothed and differentiated, then V, θ̇, α and β by
+//! the definitions of `physics::sensors` — so that a measured log becomes
+//! a [`Sample`] stream like a simulated run.
+//!
+//! With the pose P at offset d = (d_x, d_y) from the rear-axle midpoint in
+//! the body frame, the midpoint is r = P − R(θ) d. Its velocity v_r = ṙ
+//! comes from the smoothing differentiator, θ̇ likewise, and the front-axle
+//! midpoint's velocity by the rigid-body transfer v_f = v_r + θ̇ ẑ × (L e_θ).
+//! Then, as in the simulation,
+//!
+//! * V = |v_r|, negative where v_r points against the heading;
+//! * α = rear wheel direction − direction of v_r (rear wheel θ for AS, θ − γ for ES);
+//! * β = θ + γ − direction of v_f;
+//! * γ = gain · command + offset, γ̇ its smoothed derivative;
+//! * lateral acceleration V θ̇ (of the rear-axle midpoint).
+//!
+//! Below `min_speed_mps` the velocity has no reliable direction and α = β = 0.
+
+use std::path::Path;
+
+use super::differentiate::Smoother;
+use super::read::{LogReader, Row};
+use super::spec::{Differentiator, LogSpec};
+use super::LogError;
+use crate::kinematics::wrap_angle;
+use crate::trace::{Kinematics, Sample};
+
+/// One estimated sample with the log's commands beside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimated {
+    /// The sample, as the analysis reads it.
+    pub sample: Sample,
+    /// Line of the row in the file.
+    pub line: u64,
+    /// Throttle command (NaN if none).
+    pub throttle: f64,
+    /// Steering command (rad) before gain and offset.
+    pub steering_command_rad: f64,
+    /// Reported speed (m/s; NaN if none).
+    pub speed_reported_mps: f64,
+    /// Velocity of the rear-axle midpoint in the world frame (m/s).
+    pub velocity_mps: (f64, f64),
+}
+
+/// A log needs at least this many rows (and at least order + 2).
+pub const MIN_ROWS: u64 = 10;
+
+/// Streams the estimated samples of the log at `path` read by `spec`, with
+/// the pose at `offset` (forward, left; m) from the rear-axle midpoint.
+/// Returns the number of rows.
+pub fn for_each_sample(
+    path: &Path,
+    spec: &LogSpec,
+    offset: (f64, f64),
+    mut each: impl FnMut(&Estimated),
+) -> Result<u64, LogError> {
+    let Differentiator::LocalPolynomial { window_s, order } = spec.file.differentiator;
+    let mut reader = LogReader::open(path, spec)?;
+    let mut smoother = Smoother::<Row, 4>::new(window_s, order);
+    let geometry = spec.geometry();
+    let l = geometry.length_m();
+    let vmin = spec.file.min_speed_mps;
+    let (gain, off) = (spec.steering_gain, spec.steering_offset_rad);
+    let mut theta_prev: Option<(f64, f64)> = None;
+    let mut make = |_t: f64, fit: [super::differentiate::Fit; 4], row: Row| {
+        let [fx, fy, fth, fg] = fit;
+        let theta = fth.value;
+        let omega = fth.slope;
+        let gamma = gain * row.steering_rad + off;
+        let (vx, vy) = (fx.slope, fy.slope);
+        let (c, s) = (theta.cos(), theta.sin());
+        let speed = vx.hypot(vy);
+        let along = vx * c + vy * s;
+        let v = if along < 0.0 { -speed } else { speed };
+        let (vfx, vfy) = (vx - omega * l * s, vy + omega * l * c);
+        let rear_dir = theta + geometry.rear_wheel_angle_rad(gamma);
+        let slip = |dir: f64, x: f64, y: f64| {
+            if speed < vmin {
+                0.0
+            } else {
+                wrap_angle(dir - y.atan2(x))
+            }
+        };
+        let kin = Kinematics {
+            x_m: fx.value,
+            y_m: fy.value,
+            theta_rad: theta,
+            theta1_rad: theta,
+            front_x_m: fx.value + l * c,
+            front_y_m: fy.value + l * s,
+            v_mps: v,
+            v_along_mps: vx * rear_dir.cos() + vy * rear_dir.sin(),
+            gamma_rad: gamma,
+            gamma_rate_radps: fg.slope,
+            alpha_rad: slip(rear_dir, vx, vy),
+            beta_rad: slip(theta + gamma, vfx, vfy),
+            yaw_rate_radps: omega,
+        };
+        each(&Estimated {
+            sample: Sample {
+                t_s: row.t_s,
+                kin,
+                lat_accel_mps2: v * omega,
+                drive_force_n: 0.0,
+                target_speed_mps: if row.speed_mps.is_finite() {
+                    row.speed_mps
+                } else {
+                    0.0
+                },
+                wheels: Default::default(),
+            },
+            line: row.line,
+            throttle: row.throttle,
+            steering_command_rad: row.steering_rad,
+            speed_reported_mps: row.speed_mps,
+            velocity_mps: (vx, vy),
+        });
+    };
+    for row in reader.by_ref() {
+        let row = row?;
+        // Unwrap the heading so that the smoother sees a continuous angle.
+        let theta = match theta_prev {
+            None => row.yaw_rad,
+            Some((prev_raw, prev)) => prev + wrap_angle(row.yaw_rad - prev_raw),
+        };
+        theta_prev = Some((row.yaw_rad, theta));
+        let (c, s) = (theta.cos(), theta.sin());
+        let rx = row.x_m - (c * offset.0 - s * offset.1);
+        let ry = row.y_m - (s * offset.0 + c * offset.1);
+        let gamma = gain * row.steering_rad + off;
+        smoother.push(row.t_s, [rx, ry, theta, gamma], row, &mut make);
+    }
+    let rows = reader.rows();
+    let need = MIN_ROWS.max(order as u64 + 2);
+    if rows < need {
+        return Err(LogError::new(
+            path,
+            reader.last_line(),
+            format!("the log has {rows} data rows: at least {need} are needed"),
+        ));
+    }
+    smoother.finish(&mut make);
+    Ok(rows)
+}
+
+/// The longest stretch of constant commands, and the log's extent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scan {
+    /// Data rows.
+    pub rows: u64,
+    /// Time of the last row (s).
+    pub duration_s: f64,
+    /// Start of the longest stretch of constant commands (s).
+    pub segment_start_s: f64,
+    /// Its end (s).
+    pub segment_end_s: f64,
+    /// Σ v_lat θ̇ at the pose point over the samples usable for the reference estimate.
+    pub lat_omega: f64,
+    /// Σ θ̇² over the same samples.
+    pub omega_sq: f64,
+    /// Number of those samples.
+    pub reference_samples: u64,
+}
+
+impl Scan {
+    /// Start of the steady part: the stretch's start plus `settle_s`, at
+    /// most half-way into the stretch.
+    pub fn steady_after_s(&self, settle_s: f64) -> f64 {
+        self.segment_start_s + settle_s.min((self.segment_end_s - self.segment_start_s) / 2.0)
+    }
+}
+
+/// First pass over a log: the command stretches and, at the logged pose
+/// point, the sums of the reference-point estimate (samples with
+/// |V θ̇| < `max_lat_accel_mps2`, |V| above twice the speed floor and
+/// |θ̇| > 0.01 rad/s).
+pub fn scan(path: &Path, spec: &LogSpec, max_lat_accel_mps2: f64) -> Result<Scan, LogError> {
+    let tol = spec.file.steady.command_tolerance;
+    let vmin = 2.0 * spec.file.min_speed_mps;
+    let use_throttle = spec.file.throttle.is_some();
+    let mut current: Option<(f64, f64, f64)> = None; // (start, value, last t)
+    let mut best = (0.0, 0.0);
+    let mut sums = (0.0, 0.0, 0u64);
+    let mut last_t = 0.0;
+    let rows = for_each_sample(path, spec, (0.0, 0.0), |e| {
+        let t = e.sample.t_s;
+        last_t = t;
+        let cmd = if use_throttle {
+            e.throttle
+        } else {
+            e.steering_command_rad
+        };
+        match current {
+            Some((start, value, _)) if (cmd - value).abs() <= tol => {
+                current = Some((start, value, t))
+            }
+            _ => {
+                if let Some((start, _, end)) = current {
+                    if end - start > best.1 - best.0 {
+                        best = (start, end);
+                    }
+                }
+                current = Some((t, cmd, t));
+            }
+        }
+        let k = &e.sample.kin;
+        let omega = k.yaw_rate_radps;
+        if k.v_mps.abs() > vmin
+            && (k.v_mps * omega).abs() < max_lat_accel_mps2
+            && omega.abs() > 0.01
+        {
+            // Lateral velocity of the pose point in the body frame.
+            let (c, s) = (k.theta_rad.cos(), k.theta_rad.sin());
+            let v_lat = -s * e.velocity_mps.0 + c * e.velocity_mps.1;
+            sums.0 += v_lat * omega;
+            sums.1 += omega * omega;
+            sums.2 += 1;
+        }
+    })?;
+    if let Some((start, _, end)) = current {
+        if end - start > best.1 - best.0 {
+            best = (start, end);
+        }
+    }
+    Ok(Scan {
+        rows,
+        duration_s: last_t,
+        segment_start_s: best.0,
+        segment_end_s: best.1,
+        lat_omega: sums.0,
+        omega_sq: sums.1,
+        reference_samples: sums.2,
+    })
+}

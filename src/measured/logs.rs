@@ -1,0 +1,248 @@
+//! `cosim log`: a measured log through the same analysis and report as a
+//! simulated run — the reference point found (or given), the steady part
+//! detected, two streamed passes over the file (the steady statistics and
+//! fitted percentages, then the models and log_trace.csv row by row), and
+//! the run's report folder.
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use crate::analysis::{Analyser, Summary};
+use crate::error::IoContext;
+use crate::format::csv_text;
+use crate::log::{for_each_sample, log_name, scan, Estimated, LogSpec, Reference, Scan};
+use crate::pipeline::PLOT_SAMPLES;
+use crate::report::output::{write_file_atomic, StagedDir};
+use crate::report::run_folder::{write_plots_and_report, ReportHead};
+use crate::report::{summary as summary_csv, trace_csv};
+use crate::trace::Trace;
+use crate::{Error, Result};
+
+/// A log ready to be analysed: its path, name and first-pass scan.
+#[derive(Debug, Clone)]
+pub struct LogPlan {
+    /// The log file.
+    pub path: PathBuf,
+    /// Its name (file stem), the folder name of its results.
+    pub name: String,
+    /// The first pass: rows, the command stretch, reference-estimate sums.
+    pub scan: Scan,
+    /// Start of the steady part (s).
+    pub steady_after_s: f64,
+    /// End of the analysed part (s): the end of the command stretch.
+    pub end_s: f64,
+}
+
+/// The reference point's offset from the rear-axle midpoint (forward, left; m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceEstimate {
+    /// Forward (m).
+    pub x_m: f64,
+    /// Left (m).
+    pub y_m: f64,
+    /// Samples the estimate used (0 where it was given).
+    pub samples: u64,
+}
+
+/// Scans every log (in parallel) and resolves the reference point: given,
+/// or estimated over all the logs together.
+pub fn prepare(paths: &[PathBuf], spec: &LogSpec) -> Result<(Vec<LogPlan>, ReferenceEstimate)> {
+    let bound = match spec.file.reference {
+        Reference::Unknown { max_lat_accel_mps2 } => max_lat_accel_mps2,
+        Reference::Offset { .. } => 0.0,
+    };
+    let settle = spec.file.steady.settle_s;
+    let plans = paths
+        .par_iter()
+        .map(|p| {
+            let scan = scan(p, spec, bound)?;
+            Ok(LogPlan {
+                path: p.clone(),
+                name: log_name(p),
+                steady_after_s: scan.steady_after_s(settle),
+                end_s: scan.segment_end_s,
+                scan,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let reference = match spec.file.reference {
+        Reference::Offset { x_m, y_m } => ReferenceEstimate {
+            x_m,
+            y_m,
+            samples: 0,
+        },
+        Reference::Unknown { max_lat_accel_mps2 } => {
+            let (num, den, n) = plans.iter().fold((0.0, 0.0, 0), |a, p| {
+                (
+                    a.0 + p.scan.lat_omega,
+                    a.1 + p.scan.omega_sq,
+                    a.2 + p.scan.reference_samples,
+                )
+            });
+            if n < 10 || den <= 0.0 {
+                return Err(Error::BadInput(format!(
+                    "reference: Unknown needs turning samples with a lateral acceleration below {max_lat_accel_mps2} m/s²: the logs have {n}; raise max_lat_accel_mps2 or give reference: Offset(x_m, y_m)"
+                )));
+            }
+            ReferenceEstimate {
+                x_m: num / den,
+                y_m: 0.0,
+                samples: n,
+            }
+        }
+    };
+    Ok((plans, reference))
+}
+
+/// A log's samples in memory, up to the end of its command stretch.
+#[derive(Debug, Clone)]
+pub struct MeasuredLog {
+    /// The plan it was read by.
+    pub plan: LogPlan,
+    /// The estimated samples, t ≤ `plan.end_s`.
+    pub samples: Vec<Estimated>,
+}
+
+impl MeasuredLog {
+    /// The samples as a trace.
+    pub fn trace(&self) -> Trace {
+        Trace {
+            samples: self.samples.iter().map(|e| e.sample).collect(),
+            patch_names: Vec::new(),
+        }
+    }
+}
+
+/// Reads a planned log into memory with the pose at `reference`.
+pub fn load(plan: &LogPlan, spec: &LogSpec, reference: ReferenceEstimate) -> Result<MeasuredLog> {
+    let mut samples = Vec::with_capacity(plan.scan.rows as usize);
+    for_each_sample(&plan.path, spec, (reference.x_m, reference.y_m), |e| {
+        if e.sample.t_s <= plan.end_s {
+            samples.push(*e);
+        }
+    })?;
+    Ok(MeasuredLog {
+        plan: plan.clone(),
+        samples,
+    })
+}
+
+/// Analyses one log in two streamed passes and writes `out_dir/<log>/`:
+/// log_trace.csv, report.md and the plots. Returns its summary row.
+pub fn analyse_to_folder(
+    out_dir: &Path,
+    plan: &LogPlan,
+    spec: &LogSpec,
+    reference: ReferenceEstimate,
+) -> Result<Summary> {
+    let geometry = spec.geometry();
+    let offset = (reference.x_m, reference.y_m);
+    let mut first = Analyser::new(geometry, plan.steady_after_s, None, None);
+    for_each_sample(&plan.path, spec, offset, |e| {
+        if e.sample.t_s <= plan.end_s {
+            first.observe(&e.sample);
+        }
+    })?;
+    let stage = StagedDir::new(out_dir, &plan.name)?;
+    let path = stage.path("log_trace.csv");
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(
+        std::fs::File::create(&path).at(&path)?,
+    ));
+    w.write_record(trace_csv::log_header())?;
+    let kept_rows = plan.scan.rows as usize;
+    let thin = kept_rows.div_ceil(PLOT_SAMPLES).max(1);
+    let mut second = first.models();
+    let mut failure: Option<Error> = None;
+    let mut index = 0usize;
+    for_each_sample(&plan.path, spec, offset, |e| {
+        if failure.is_some() || e.sample.t_s > plan.end_s {
+            return;
+        }
+        match second.push(&e.sample, index.is_multiple_of(thin)) {
+            Ok(points) => {
+                if let Err(x) =
+                    w.write_record(trace_csv::log_row(&e.sample, e.speed_reported_mps, &points))
+                {
+                    failure = Some(x.into());
+                }
+            }
+            Err(x) => failure = Some(x.into()),
+        }
+        index += 1;
+    })?;
+    if let Some(e) = failure {
+        return Err(e.context(plan.path.display().to_string()));
+    }
+    w.flush().at(&path)?;
+    drop(w);
+    let (analysis, kept) = second.finish();
+    let duration = kept.last().map_or(0.0, |x| x.t_s);
+    let summary = Summary::new(&plan.name, geometry.name(), "measured", &analysis, duration);
+    let head = ReportHead {
+        name: plan.name.clone(),
+        intro: format!(
+            "The slip angles α (rear) and β (front) estimated from the log `{}` ({} rows; pose at {:.4} m forward, {:.4} m left of the rear-axle midpoint{}; {}), fed through the paper's kinematic model (eq. (1), (3), (5)), against the measured path. Steady part: {:.2} s ≤ t ≤ {:.2} s ({} samples), the longest stretch of constant commands less its settling time; the rows after it are left out. The replay follows the measured path because the slip angles were read from it: its error measures the smoothing, not the model.",
+            plan.path.display(),
+            plan.scan.rows,
+            reference.x_m,
+            reference.y_m,
+            if reference.samples > 0 {
+                format!(", estimated from {} low-acceleration samples", reference.samples)
+            } else {
+                String::new()
+            },
+            describe_differentiator(spec),
+            plan.steady_after_s,
+            plan.end_s,
+            analysis.steady.samples
+        ),
+        areas: Vec::new(),
+        truth_label: "measured (log)".into(),
+        with_mu: false,
+        data_note: "Data: `log_trace.csv` (one row per log row), `../log_summary.csv`.".into(),
+    };
+    let trace = Trace {
+        samples: kept,
+        patch_names: Vec::new(),
+    };
+    write_plots_and_report(&stage, &head, &trace, &analysis, &summary)?;
+    stage.commit()?;
+    Ok(summary)
+}
+
+/// The differentiator in words.
+pub fn describe_differentiator(spec: &LogSpec) -> String {
+    let crate::log::spec::Differentiator::LocalPolynomial { window_s, order } =
+        spec.file.differentiator;
+    format!("local polynomial of degree {order} over {window_s} s")
+}
+
+/// `cosim log`: every log analysed (in parallel) into `out_dir/<log>/`, and
+/// `out_dir/log_summary.csv` with a row per log. Returns the summaries and
+/// the reference point used.
+pub fn analyse_logs(
+    out_dir: &Path,
+    paths: &[PathBuf],
+    spec: &LogSpec,
+) -> Result<(Vec<Summary>, ReferenceEstimate)> {
+    let (plans, reference) = prepare(paths, spec)?;
+    let mut names: Vec<&str> = plans.iter().map(|p| p.name.as_str()).collect();
+    names.sort_unstable();
+    if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+        return Err(Error::BadInput(format!(
+            "two logs are named {}: their result folders would clash",
+            w[0]
+        )));
+    }
+    let summaries = plans
+        .par_iter()
+        .map(|p| analyse_to_folder(out_dir, p, spec, reference))
+        .collect::<Result<Vec<_>>>()?;
+    let rows: Vec<Vec<String>> = summaries.iter().map(summary_csv::log_row).collect();
+    write_file_atomic(
+        &out_dir.join("log_summary.csv"),
+        csv_text(&summary_csv::log_header(), &rows).as_bytes(),
+    )?;
+    Ok((summaries, reference))
+}

@@ -1,0 +1,8 @@
+//! Measured vehicles: logs analysed like simulated runs ([`logs`]), the
+//! simulator driven by a log's commands and compared with it ([`drive`],
+//! [`predict`]), and the scenario's free parameters fitted to logs
+//! ([`calibrate`]).
+
+pub mod logs;
+
+pub use logs::{analyse_logs, load, prepare, LogPlan, MeasuredLog, ReferenceEstimate};
