@@ -6,10 +6,13 @@
 //! of degree q is fitted by least squares to the samples with |t − t_c| ≤ h
 //! (h half the window); c₀ is the smoothed value and c₁/h the derivative.
 //! For evenly spaced samples this is exactly the Savitzky–Golay filter. It
-//! is exact for polynomials of degree ≤ q; on a circle of radius R at speed
-//! V the leading bias of the slope with q = 2 is of order V (V h / R)² / 10,
-//! and white position noise σ at rate f_s leaves a slope noise of about
-//! σ √(3 / (f_s h³)) / √2 — a wider window trades noise for bias. Near the
+//! is exact for polynomials of degree ≤ q. With q = 1 or 2 (the same slope
+//! on a symmetric window) the slope is biased by x‴ h²/10: on a circle at
+//! yaw rate ω the speed reads low by (ω h)²/10, which turns the front-axle
+//! velocity ω L ⊥ + v_r and so biases β (0.07° in the §5.2 turn with
+//! h = 0.5 s); q = 3 or 4 removes that term. White position noise σ at rate
+//! f_s leaves a slope noise of about σ √(3 / (f_s h³)) for q ≤ 2 and about
+//! 2.5 times that for q = 3 — a wider window trades noise for bias. Near the
 //! ends of a log the window is one-sided, with the same degree.
 //!
 //! Why this and not a smoothing spline: the window is a time in seconds

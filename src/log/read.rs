@@ -205,8 +205,8 @@ impl LogReader {
         line: u64,
         c: Columns,
     ) -> Result<Row, LogError> {
-        let file = self.path.clone();
-        let err = |line: u64, m: String| LogError::new(&file, line, m);
+        let file = &self.path;
+        let err = |line: u64, m: String| LogError::new(file, line, m);
         let cell = |i: usize, field: &str| -> Result<&str, LogError> {
             rec.get(i).ok_or_else(|| {
                 err(
@@ -236,8 +236,9 @@ impl LogReader {
                 )),
             }
         };
-        let spec = self.spec.clone();
+        let spec = &self.spec;
         let f = &spec.file;
+        let mut clock_day = self.clock_day;
         let clock = match (&f.time.format, &spec.time_tokens) {
             (TimeFormat::Timestamp(_), Some(tokens)) => {
                 let text = cell(c.time, "time.column")?;
@@ -246,18 +247,19 @@ impl LogReader {
                     // A clock without a date: passing midnight sets it back by ~24 h.
                     if let Some((_, prev)) = self.prev {
                         let t0 = self.t0.unwrap_or(0.0);
-                        if secs + self.clock_day < prev + t0 - 43_200.0 {
-                            self.clock_day += 86_400.0;
+                        if secs + clock_day < prev + t0 - 43_200.0 {
+                            clock_day += 86_400.0;
                         }
                     }
                 }
-                secs + self.clock_day
+                secs + clock_day
             }
             _ => number(c.time, "time.column")?,
         };
+        let t0 = self.t0.unwrap_or(clock);
         let row = Row {
             line,
-            t_s: clock - *self.t0.get_or_insert(clock),
+            t_s: clock - t0,
             x_m: number(c.x, "x")?,
             y_m: number(c.y, "y")?,
             yaw_rad: number(c.yaw, "yaw.column")? * f.yaw.unit.to_rad(),
@@ -278,7 +280,7 @@ impl LogReader {
                 return Err(err(
                     line,
                     format!(
-                        "time {} s repeats the time of line {pl}: timestamps must increase",
+                        "time {:.6} s repeats the time of line {pl}: timestamps must increase",
                         row.t_s
                     ),
                 ));
@@ -303,6 +305,8 @@ impl LogReader {
             }
         }
         self.prev = Some((line, row.t_s));
+        self.t0 = Some(t0);
+        self.clock_day = clock_day;
         Ok(row)
     }
 }
