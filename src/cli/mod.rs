@@ -1,9 +1,11 @@
 //! The command line: one file per subcommand, each with `run(args)`.
 
+pub mod calibrate;
 pub mod check;
 pub mod log;
 pub mod paper;
 pub mod per;
+pub mod predict;
 pub mod run;
 pub mod sweep;
 pub mod validate;
@@ -41,6 +43,10 @@ pub enum Command {
     Merge(sweep::MergeArgs),
     /// Analyse measured logs like simulated runs: V, γ, α, β from the pose.
     Log(log::Args),
+    /// Fit a scenario's free parameters to logs by simulating their commands.
+    Calibrate(calibrate::Args),
+    /// Drive a scenario's vehicle with logs' commands and compare with the logs.
+    Predict(predict::Args),
     /// Regenerate the validation reports under validation/.
     Validate(validate::Args),
 }
@@ -55,6 +61,8 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => sweep::merge(a),
         Command::Log(a) => log::run(a),
+        Command::Predict(a) => predict::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
         Command::Validate(a) => validate::run(a),
     }
 }

@@ -3,6 +3,9 @@
 //! [`predict`]), and the scenario's free parameters fitted to logs
 //! ([`calibrate`]).
 
+pub mod calibrate;
+pub mod drive;
 pub mod logs;
+pub mod predict;
 
 pub use logs::{analyse_logs, load, prepare, LogPlan, MeasuredLog, ReferenceEstimate};

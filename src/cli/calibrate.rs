@@ -1,0 +1,38 @@
+//! `cosim calibrate CALIB --logs LOG... --spec SPEC [-o DIR]`: fits the
+//! free parameters of a calibration file to logs.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use crate::measured::calibrate::{calibrate, load_calibration, write};
+
+/// Arguments of `cosim calibrate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Calibration file (RON): the base scenario and its free fields with bounds.
+    pub calibration: PathBuf,
+    /// Log files (CSV) to fit.
+    #[arg(long, required = true, num_args = 1..)]
+    pub logs: Vec<PathBuf>,
+    /// Log spec (RON).
+    #[arg(long)]
+    pub spec: PathBuf,
+    /// Output folder: calibrated.ron, calibrated_spec.ron, fit.csv, parameters.csv, report.md.
+    #[arg(short, long, default_value = "out/calibrate")]
+    pub out: PathBuf,
+}
+
+/// Runs `cosim calibrate`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let c = load_calibration(&args.calibration, &args.spec)?;
+    let r = calibrate(&c, &args.logs)
+        .with_context(|| format!("cosim calibrate {}", args.calibration.display()))?;
+    write(&args.out, &c, &r)?;
+    println!("J = {:.6} (start {:.6}) after {} evaluations", r.cost, r.cost_start, r.evaluations);
+    for (f, (v, s)) in c.file.free.iter().zip(r.values.iter().zip(&r.std_errors)) {
+        println!("  {} = {v:.6} ± {s:.3e}", f.field);
+    }
+    println!("→ {}", args.out.display());
+    Ok(())
+}

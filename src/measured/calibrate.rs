@@ -1,0 +1,491 @@
+//! `cosim calibrate`: the free parameters of a calibration file fitted to
+//! logs by running the scenario's vehicle driven by each log's commands.
+//!
+//! A calibration file names its base scenario and the free fields by dotted
+//! path, with bounds — `vehicle.…` and any other scenario field, or
+//! `log.…` for a field of the log spec (the steering gain and offset, a
+//! given reference point):
+//!
+//! ```ron
+//! Calibration(
+//!     scenario: "hunter_se_vehicle.ron",   // relative to this file
+//!     free: [
+//!         (field: "vehicle.front_tyre.cornering_stiffness_n_per_rad", min: 50.0, max: 20000.0),
+//!         (field: "log.steering.gain", min: 0.5, max: 1.2, start: 1.0),
+//!     ],
+//!     weights: (path_m: 1.0, yaw_rate_degps: 1.0, speed_mps: 1.0),   // the defaults
+//!     max_evaluations: 150,                                            // default 150
+//! )
+//! ```
+//!
+//! **The error minimised** is J = (1/N) Σ_logs [w_p e_p² + w_r e_r² + w_v e_v²]
+//! with e_p the RMS distance between the simulated and logged rear-axle
+//! paths (m), e_r the RMS yaw-rate difference (deg/s) and e_v the RMS speed
+//! difference (m/s), each at the log's samples; the weights carry the units
+//! (1/m², s²/deg², s²/m²).
+//!
+//! **The optimiser** is argmin's Nelder–Mead on the parameters scaled to
+//! [0, 1] by their bounds (clamped there): J is a simulation, with no
+//! derivative, and a few free parameters; Nelder–Mead needs neither
+//! gradients nor smoothness, and argmin is maintained and checked. The logs
+//! of each evaluation run in parallel (rayon).
+//!
+//! **Uncertainties** come from the Jacobian of the residual vector
+//! r = (√(w/N) e) of all logs at the optimum, by forward differences:
+//! cov = s² (JᵀJ)⁻¹ with s² = |r|² / (m − n) — the Gauss–Newton estimate,
+//! which assumes independent residuals of equal variance, so it is a lower
+//! bound where the model cannot follow the logs.
+
+use std::path::{Path, PathBuf};
+
+use argmin::core::{CostFunction, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::drive::{compare, driven, pooled_percentages, Mismatch};
+use super::{load, prepare, MeasuredLog, ReferenceEstimate};
+use crate::format::{csv_text, num, opt};
+use crate::log::spec::parse_spec;
+use crate::log::LogSpec;
+use crate::pipeline::{analyse_trace, simulate};
+use crate::report::output::write_file_atomic;
+use crate::scenario::locate::set_field;
+use crate::scenario::{Scenario, ScenarioError};
+use crate::{Error, Result};
+
+/// A free parameter: a dotted field path and its bounds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FreeParam {
+    /// `vehicle.front_tyre.cornering_stiffness_n_per_rad`, or `log.steering.gain`.
+    pub field: String,
+    /// Lower bound.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+    /// Starting value, default the middle of the bounds.
+    #[serde(default)]
+    pub start: Option<f64>,
+}
+
+/// Weights of the error terms.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Weights {
+    /// Of the squared RMS path error (1/m²), default 1.
+    #[serde(default = "one")]
+    pub path_m: f64,
+    /// Of the squared RMS yaw-rate error (s²/deg²), default 1.
+    #[serde(default = "one")]
+    pub yaw_rate_degps: f64,
+    /// Of the squared RMS speed error (s²/m²), default 1.
+    #[serde(default = "one")]
+    pub speed_mps: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Self {
+            path_m: 1.0,
+            yaw_rate_degps: 1.0,
+            speed_mps: 1.0,
+        }
+    }
+}
+
+fn evaluations() -> u64 {
+    150
+}
+
+/// A calibration file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename = "Calibration")]
+pub struct CalibrationFile {
+    /// The base scenario, relative to the calibration file.
+    pub scenario: String,
+    /// The free parameters.
+    pub free: Vec<FreeParam>,
+    /// Weights of the error.
+    #[serde(default)]
+    pub weights: Weights,
+    /// Most evaluations of the error (each runs every log), default 150.
+    #[serde(default = "evaluations")]
+    pub max_evaluations: u64,
+}
+
+/// A checked calibration: the base texts and the free parameters.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    /// The file.
+    pub file: CalibrationFile,
+    /// The base scenario's path and text.
+    pub scenario_path: PathBuf,
+    scenario_text: String,
+    spec_text: String,
+    spec_path: PathBuf,
+}
+
+/// Reads and checks a calibration file and the spec it applies to.
+pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
+    let located = |line, col, message: String| {
+        Error::Scenario(ScenarioError {
+            file: path.to_path_buf(),
+            line,
+            col,
+            message,
+        })
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| located(1, 1, format!("cannot read the file: {e}")))?;
+    let file: CalibrationFile = ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .from_str(&text)
+        .map_err(|e| located(e.span.start.line, e.span.start.col, e.code.to_string()))?;
+    let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(&text).find(p);
+    if file.free.is_empty() {
+        let p = pos("free");
+        return Err(located(p.line, p.col, "free lists no parameter".into()));
+    }
+    for (i, f) in file.free.iter().enumerate() {
+        if !(f.min.is_finite() && f.max.is_finite() && f.min < f.max)
+            || f.start.is_some_and(|s| !(f.min..=f.max).contains(&s))
+        {
+            let p = pos(&format!("free[{i}]"));
+            return Err(located(p.line, p.col, format!("free[{i}] ({}): need finite min < max and start within them", f.field)));
+        }
+    }
+    for (name, v) in [
+        ("weights.path_m", file.weights.path_m),
+        ("weights.yaw_rate_degps", file.weights.yaw_rate_degps),
+        ("weights.speed_mps", file.weights.speed_mps),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            let p = pos(name);
+            return Err(located(p.line, p.col, format!("{name} = {v} is outside its valid range [0, inf)")));
+        }
+    }
+    let scenario_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
+    let scenario_text = std::fs::read_to_string(&scenario_path).map_err(|e| {
+        let p = pos("scenario");
+        located(p.line, p.col, format!("scenario {}: {e}", scenario_path.display()))
+    })?;
+    let spec_text = std::fs::read_to_string(spec_path).map_err(|e| Error::io(spec_path, e))?;
+    let c = Calibration {
+        file,
+        scenario_path,
+        scenario_text,
+        spec_text,
+        spec_path: spec_path.to_path_buf(),
+    };
+    // Every field must be settable: try the starting point.
+    c.apply(&c.start()).map_err(|e| e.context(path.display().to_string()))?;
+    Ok(c)
+}
+
+impl Calibration {
+    /// The starting point.
+    pub fn start(&self) -> Vec<f64> {
+        self.file
+            .free
+            .iter()
+            .map(|f| f.start.unwrap_or((f.min + f.max) / 2.0))
+            .collect()
+    }
+
+    /// The scenario and spec texts with `values` set.
+    pub fn texts(&self, values: &[f64]) -> Result<(String, String)> {
+        let (mut s, mut l) = (self.scenario_text.clone(), self.spec_text.clone());
+        for (f, v) in self.file.free.iter().zip(values) {
+            let value = format!("{v:?}");
+            match f.field.strip_prefix("log.") {
+                Some(p) => l = set_field(&l, p, &value).map_err(|e| Error::BadInput(e.0))?,
+                None => s = set_field(&s, &f.field, &value).map_err(|e| Error::BadInput(e.0))?,
+            }
+        }
+        Ok((s, l))
+    }
+
+    /// The checked scenario and spec with `values` set.
+    pub fn apply(&self, values: &[f64]) -> Result<(Scenario, LogSpec)> {
+        let (s, l) = self.texts(values)?;
+        let scenario = crate::scenario::parse(&s).map_err(|e| {
+            Error::BadInput(format!("{} with the free values {values:?}: {e}", self.scenario_path.display()))
+        })?;
+        let spec = parse_spec(&l, &self.spec_path)?;
+        Ok((scenario, spec))
+    }
+
+    fn moves_reference(&self) -> bool {
+        self.file.free.iter().any(|f| f.field.starts_with("log.reference"))
+    }
+}
+
+/// The result of a calibration.
+#[derive(Debug, Clone)]
+pub struct Calibrated {
+    /// Fitted values, in the order of the free list.
+    pub values: Vec<f64>,
+    /// Their standard errors (Jacobian estimate); NaN where singular.
+    pub std_errors: Vec<f64>,
+    /// Error J at the start and at the optimum.
+    pub cost_start: f64,
+    /// Error J at the optimum.
+    pub cost: f64,
+    /// Evaluations of J.
+    pub evaluations: u64,
+    /// Per log: name, mismatch, PER measured, PER simulated.
+    pub fits: Vec<(String, Mismatch, Option<f64>, Option<f64>)>,
+    /// Percentages fitted over the logs' steady parts together.
+    pub k: Option<(f64, f64)>,
+    /// The scenario text with the fitted values and k.
+    pub scenario_text: String,
+    /// The log-spec text with the fitted values.
+    pub spec_text: String,
+    /// The reference point used.
+    pub reference: ReferenceEstimate,
+}
+
+struct Problem<'a> {
+    calibration: &'a Calibration,
+    logs: Vec<MeasuredLog>,
+    paths: Vec<PathBuf>,
+    evaluations: std::sync::atomic::AtomicU64,
+}
+
+/// Per log: the mismatch and the PER of the simulated run.
+type Runs = Vec<(Mismatch, Option<f64>)>;
+
+impl Problem<'_> {
+    fn values(&self, u: &[f64]) -> Vec<f64> {
+        self.calibration
+            .file
+            .free
+            .iter()
+            .zip(u)
+            .map(|(f, u)| f.min + u.clamp(0.0, 1.0) * (f.max - f.min))
+            .collect()
+    }
+
+    fn runs(&self, values: &[f64]) -> Result<Runs> {
+        self.evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let (scenario, spec) = self.calibration.apply(values)?;
+        let reloaded;
+        let logs = if self.calibration.moves_reference() {
+            let (plans, reference) = prepare(&self.paths, &spec)?;
+            reloaded = plans
+                .par_iter()
+                .map(|p| load(p, &spec, reference))
+                .collect::<Result<Vec<_>>>()?;
+            &reloaded
+        } else {
+            &self.logs
+        };
+        logs.par_iter()
+            .map(|log| {
+                let run = driven(&scenario, log, &spec)?;
+                let trace = simulate(&run).map_err(|p| Error::Diverged(p.error))?;
+                let m = compare(&trace, log);
+                let per = analyse_trace(&run, trace).ok().and_then(|o| o.summary.per_measured);
+                Ok((m, per))
+            })
+            .collect()
+    }
+
+    fn residuals(&self, runs: &Runs) -> Vec<f64> {
+        let w = self.calibration.file.weights;
+        let n = runs.len().max(1) as f64;
+        runs.iter()
+            .flat_map(|(m, _)| {
+                [
+                    (w.path_m / n).sqrt() * m.rms_path_m,
+                    (w.yaw_rate_degps / n).sqrt() * m.rms_yaw_rate_degps,
+                    (w.speed_mps / n).sqrt() * m.rms_speed_mps,
+                ]
+            })
+            .collect()
+    }
+
+    fn cost_of(&self, u: &[f64]) -> f64 {
+        let out: f64 = u.iter().map(|x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();
+        match self.runs(&self.values(u)) {
+            Ok(r) => self.residuals(&r).iter().map(|x| x * x).sum::<f64>() + 1e3 * out,
+            Err(_) => 1e12,
+        }
+    }
+}
+
+/// The problem as argmin's executor holds it (it takes its problem by value).
+struct ByRef<'a, 'b>(&'a Problem<'b>);
+
+impl CostFunction for ByRef<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, u: &Self::Param) -> std::result::Result<f64, argmin::core::Error> {
+        Ok(self.0.cost_of(u))
+    }
+}
+
+/// Calibrates on the logs at `paths`.
+pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
+    let start = c.start();
+    let (_, spec0) = c.apply(&start)?;
+    let (plans, reference) = prepare(paths, &spec0)?;
+    let logs = plans
+        .par_iter()
+        .map(|p| load(p, &spec0, reference))
+        .collect::<Result<Vec<_>>>()?;
+    let problem = Problem {
+        calibration: c,
+        logs,
+        paths: paths.to_vec(),
+        evaluations: 0.into(),
+    };
+    let u0: Vec<f64> = c
+        .file
+        .free
+        .iter()
+        .zip(&start)
+        .map(|(f, v)| (v - f.min) / (f.max - f.min))
+        .collect();
+    let cost_start = problem.cost_of(&u0);
+    let mut simplex = vec![u0.clone()];
+    for i in 0..u0.len() {
+        let mut v = u0.clone();
+        v[i] = if v[i] + 0.2 <= 1.0 { v[i] + 0.2 } else { v[i] - 0.2 };
+        simplex.push(v);
+    }
+    let solver = NelderMead::new(simplex)
+        .with_sd_tolerance(1e-6)
+        .map_err(|e| Error::BadInput(format!("Nelder-Mead: {e}")))?;
+    let max_iters = c.file.max_evaluations;
+    let result = Executor::new(ByRef(&problem), solver)
+        .configure(|s| s.max_iters(max_iters))
+        .run()
+        .map_err(|e| Error::BadInput(format!("Nelder-Mead: {e}")))?;
+    let u_best = result.state().get_best_param().cloned().unwrap_or(u0);
+    let values = problem.values(&u_best);
+    let runs = problem.runs(&values)?;
+    let r0 = problem.residuals(&runs);
+    let cost: f64 = r0.iter().map(|x| x * x).sum();
+    // Jacobian of the residuals in the scaled parameters, forward differences.
+    let n = values.len();
+    let m = r0.len();
+    let h = 1e-3;
+    let mut jac = nalgebra::DMatrix::<f64>::zeros(m, n);
+    for j in 0..n {
+        let mut u = u_best.clone();
+        let step = if u[j] + h <= 1.0 { h } else { -h };
+        u[j] += step;
+        let r = problem.residuals(&problem.runs(&problem.values(&u))?);
+        for i in 0..m {
+            jac[(i, j)] = (r[i] - r0[i]) / step;
+        }
+    }
+    let s2 = cost / (m.saturating_sub(n).max(1)) as f64;
+    let std_errors = match (jac.transpose() * &jac).try_inverse() {
+        Some(inv) => (0..n)
+            .map(|j| (s2 * inv[(j, j)]).max(0.0).sqrt() * (c.file.free[j].max - c.file.free[j].min))
+            .collect(),
+        None => vec![f64::NAN; n],
+    };
+    let (_, spec) = c.apply(&values)?;
+    let logs = if c.moves_reference() {
+        let (plans, reference) = prepare(paths, &spec)?;
+        plans.par_iter().map(|p| load(p, &spec, reference)).collect::<Result<Vec<_>>>()?
+    } else {
+        problem.logs.clone()
+    };
+    let k = pooled_percentages(&logs);
+    let fits = logs
+        .iter()
+        .zip(&runs)
+        .map(|(l, (mm, per_sim))| {
+            let samples: Vec<_> = l.samples.iter().map(|e| e.sample).collect();
+            let per = crate::analysis::analyse(&spec.geometry(), &samples, l.plan.steady_after_s, None, None)
+                .ok()
+                .and_then(|a| a.steady.per_measured);
+            (l.plan.name.clone(), *mm, per, *per_sim)
+        })
+        .collect();
+    let (mut scenario_text, spec_text) = c.texts(&values)?;
+    if let Some((ka, kb)) = k {
+        scenario_text = set_field(&scenario_text, "analysis.k_alpha", &format!("{ka:?}")).map_err(|e| Error::BadInput(e.0))?;
+        scenario_text = set_field(&scenario_text, "analysis.k_beta", &format!("{kb:?}")).map_err(|e| Error::BadInput(e.0))?;
+    }
+    crate::scenario::parse(&scenario_text).map_err(|e| Error::BadInput(format!("the calibrated scenario: {e}")))?;
+    Ok(Calibrated {
+        values,
+        std_errors,
+        cost_start,
+        cost,
+        evaluations: problem.evaluations.load(std::sync::atomic::Ordering::Relaxed),
+        fits,
+        k,
+        scenario_text,
+        spec_text,
+        reference,
+    })
+}
+
+/// The columns of fit.csv.
+pub const FIT_COLUMNS: [&str; 5] = [
+    "log",
+    "rms_path_error_m",
+    "rms_yaw_rate_error_degps",
+    "per_measured",
+    "per_simulated",
+];
+
+/// Writes calibrated.ron, calibrated_spec.ron, fit.csv, parameters.csv and
+/// report.md into `out_dir`.
+pub fn write(out_dir: &Path, c: &Calibration, r: &Calibrated) -> Result<()> {
+    let header = format!(
+        "// Calibrated by `cosim calibrate` from {} on {} logs: J = {:.6} (start {:.6}) after {} evaluations.\n",
+        c.scenario_path.display(),
+        r.fits.len(),
+        r.cost,
+        r.cost_start,
+        r.evaluations
+    );
+    write_file_atomic(&out_dir.join("calibrated.ron"), (header.clone() + &r.scenario_text).as_bytes())?;
+    write_file_atomic(&out_dir.join("calibrated_spec.ron"), (header + &r.spec_text).as_bytes())?;
+    let rows: Vec<Vec<String>> = r
+        .fits
+        .iter()
+        .map(|(n, m, pm, ps)| vec![n.clone(), num(m.rms_path_m), num(m.rms_yaw_rate_degps), opt(*pm), opt(*ps)])
+        .collect();
+    write_file_atomic(&out_dir.join("fit.csv"), csv_text(&FIT_COLUMNS, &rows).as_bytes())?;
+    let prow: Vec<Vec<String>> = c
+        .file
+        .free
+        .iter()
+        .zip(r.values.iter().zip(&r.std_errors))
+        .map(|(f, (v, s))| vec![f.field.clone(), num(*v), num(*s), num(f.min), num(f.max)])
+        .collect();
+    write_file_atomic(
+        &out_dir.join("parameters.csv"),
+        csv_text(&["field", "value", "std_error", "min", "max"], &prow).as_bytes(),
+    )?;
+    let mut md = format!(
+        "# Calibration of {}\n\nNelder–Mead (argmin) on {} logs, {} evaluations; error J = (1/N) Σ [w_p e_p² + w_r e_r² + w_v e_v²] from {:.6} to {:.6} (weights {:?}). Standard errors from the Jacobian of the residuals (Gauss–Newton; a lower bound where the model cannot follow the logs).\n\n",
+        c.scenario_path.display(),
+        r.fits.len(),
+        r.evaluations,
+        r.cost_start,
+        r.cost,
+        c.file.weights
+    );
+    md += &crate::format::md_table(&["field", "value", "std error", "min", "max"], &prow);
+    md += &format!(
+        "\nPercentages over the logs' steady parts: k_α = {}, k_β = {} (written to calibrated.ron's analysis).\n\n",
+        r.k.map_or("—".into(), |k| format!("{:.4}", k.0)),
+        r.k.map_or("—".into(), |k| format!("{:.4}", k.1))
+    );
+    md += &crate::format::md_table(&FIT_COLUMNS, &rows);
+    write_file_atomic(&out_dir.join("report.md"), md.as_bytes())?;
+    Ok(())
+}

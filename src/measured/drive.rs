@@ -1,0 +1,132 @@
+//! The simulator driven by a log: the scenario's vehicle gets the log's
+//! steering command (through the spec's gain and offset, as a γ profile)
+//! and the log's estimated speed V (as a speed profile), starts at the
+//! log's first pose, and its path, yaw rate and speed are compared with the
+//! log's at the log's own times.
+
+use crate::log::LogSpec;
+use crate::physics::driver::SpeedSpec;
+use crate::scenario::file::SteeringFile;
+use crate::scenario::Scenario;
+use crate::trace::Trace;
+use crate::Result;
+
+use super::MeasuredLog;
+
+/// Trace rows of a driven run (s): 50 Hz, above the logs' 30 Hz.
+pub const DRIVEN_OUTPUT_S: f64 = 0.02;
+
+/// `base` driven by `log`'s commands: named after the log, as long as the
+/// log's analysed part, with the steady part of the log.
+pub fn driven(base: &Scenario, log: &MeasuredLog, spec: &LogSpec) -> Result<Scenario> {
+    let first = log
+        .samples
+        .first()
+        .ok_or_else(|| crate::Error::BadInput(format!("{}: no samples", log.plan.name)))?;
+    let lock = base.file().vehicle.max_steering_deg;
+    let gamma_deg = |c: f64| {
+        (spec.steering_gain * c + spec.steering_offset_rad)
+            .to_degrees()
+            .clamp(-lock, lock)
+    };
+    let steering: Vec<(f64, f64)> = log
+        .samples
+        .iter()
+        .map(|e| (e.sample.t_s, gamma_deg(e.steering_command_rad)))
+        .collect();
+    let speed: Vec<(f64, f64)> = log
+        .samples
+        .iter()
+        .map(|e| (e.sample.t_s, e.sample.kin.v_mps.clamp(-30.0, 30.0)))
+        .collect();
+    let end = log.samples.last().map_or(0.0, |e| e.sample.t_s).max(0.1);
+    let k = first.sample.kin;
+    let s = base.edited(|f| {
+        f.name = log.plan.name.clone();
+        f.duration_s = end;
+        f.output_interval_s = DRIVEN_OUTPUT_S.max(f.dt_s);
+        f.driver.steering = SteeringFile::ProfileDeg(steering);
+        f.driver.speed = SpeedSpec::Profile(speed);
+        f.start.x_m = k.x_m;
+        f.start.y_m = k.y_m;
+        f.start.heading_deg = crate::kinematics::wrap_angle(k.theta_rad).to_degrees();
+        f.start.speed_mps = Some(k.v_mps);
+        f.start.gamma_deg = Some(gamma_deg(first.steering_command_rad));
+        f.analysis.steady_after_s = Some(log.plan.steady_after_s.min(end));
+    })?;
+    Ok(s)
+}
+
+/// How far a simulated run is from the log (at the log's samples).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Mismatch {
+    /// RMS distance of the rear-axle midpoints (m).
+    pub rms_path_m: f64,
+    /// Distance at the last sample (m).
+    pub final_path_m: f64,
+    /// RMS yaw-rate difference (deg/s).
+    pub rms_yaw_rate_degps: f64,
+    /// RMS speed difference (m/s).
+    pub rms_speed_mps: f64,
+}
+
+/// Compares a driven run's trace with the log, the run interpolated
+/// linearly to each log sample's time.
+pub fn compare(sim: &Trace, log: &MeasuredLog) -> Mismatch {
+    let s = &sim.samples;
+    let mut sums = (0.0, 0.0, 0.0);
+    let mut last = 0.0;
+    let mut j = 0;
+    for e in &log.samples {
+        let t = e.sample.t_s;
+        while j + 2 < s.len() && s[j + 1].t_s < t {
+            j += 1;
+        }
+        let (a, b) = (&s[j], &s[(j + 1).min(s.len() - 1)]);
+        let w = if b.t_s > a.t_s {
+            ((t - a.t_s) / (b.t_s - a.t_s)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let l = |x: f64, y: f64| x + (y - x) * w;
+        let k = &e.sample.kin;
+        let d = (l(a.kin.x_m, b.kin.x_m) - k.x_m).hypot(l(a.kin.y_m, b.kin.y_m) - k.y_m);
+        let dr = (l(a.kin.yaw_rate_radps, b.kin.yaw_rate_radps) - k.yaw_rate_radps).to_degrees();
+        let dv = l(a.kin.v_mps, b.kin.v_mps) - k.v_mps;
+        sums.0 += d * d;
+        sums.1 += dr * dr;
+        sums.2 += dv * dv;
+        last = d;
+    }
+    let n = log.samples.len().max(1) as f64;
+    Mismatch {
+        rms_path_m: (sums.0 / n).sqrt(),
+        final_path_m: last,
+        rms_yaw_rate_degps: (sums.1 / n).sqrt(),
+        rms_speed_mps: (sums.2 / n).sqrt(),
+    }
+}
+
+/// RMS of a model's error along the log (m).
+pub fn rms(errors: &[f64]) -> f64 {
+    (errors.iter().map(|e| e * e).sum::<f64>() / errors.len().max(1) as f64).sqrt()
+}
+
+/// The slip percentages fitted over the steady parts of several logs
+/// together, k = Σ slip·γ / Σ γ²; `None` without steering.
+pub fn pooled_percentages(logs: &[MeasuredLog]) -> Option<(f64, f64)> {
+    let (mut ag, mut bg, mut gg) = (0.0, 0.0, 0.0);
+    for l in logs {
+        for e in l
+            .samples
+            .iter()
+            .filter(|e| e.sample.t_s >= l.plan.steady_after_s)
+        {
+            let k = &e.sample.kin;
+            ag += k.alpha_rad * k.gamma_rad;
+            bg += k.beta_rad * k.gamma_rad;
+            gg += k.gamma_rad * k.gamma_rad;
+        }
+    }
+    (gg > 1e-12).then(|| (ag / gg, bg / gg))
+}
