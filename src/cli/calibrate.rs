@@ -29,7 +29,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let r = calibrate(&c, &args.logs)
         .with_context(|| format!("cosim calibrate {}", args.calibration.display()))?;
     write(&args.out, &c, &r)?;
-    println!("J = {:.6} (start {:.6}) after {} evaluations", r.cost, r.cost_start, r.evaluations);
+    println!(
+        "J = {:.6} (start {:.6}) after {} evaluations",
+        r.cost, r.cost_start, r.evaluations
+    );
     for (f, (v, s)) in c.file.free.iter().zip(r.values.iter().zip(&r.std_errors)) {
         println!("  {} = {v:.6} ± {s:.3e}", f.field);
     }

@@ -35,7 +35,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let rows = predict(&s, &args.logs, &spec)
         .with_context(|| format!("cosim predict {}", args.scenario.display()))?;
-    println!("log  rms_path_m  final_path_m  rms_yaw_rate_degps  kinematic_rms_m  percentage_rms_m");
+    println!(
+        "log  rms_path_m  final_path_m  rms_yaw_rate_degps  kinematic_rms_m  percentage_rms_m"
+    );
     for r in &rows {
         println!(
             "{}  {:.3}  {:.3}  {:.3}  {:.3}  {}",

@@ -75,11 +75,12 @@ pub fn local_fit<const N: usize>(
             if r != col {
                 let f = a[r][col] / d;
                 if f != 0.0 {
-                    for k in col..m {
-                        a[r][k] -= f * a[col][k];
+                    let (pa, pb) = (a[col], b[col]);
+                    for (x, p) in a[r][col..m].iter_mut().zip(&pa[col..m]) {
+                        *x -= f * p;
                     }
-                    for c in 0..N {
-                        b[r][c] -= f * b[col][c];
+                    for (x, p) in b[r].iter_mut().zip(&pb) {
+                        *x -= f * p;
                     }
                 }
             }

@@ -140,7 +140,8 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
             message,
         })
     };
-    let text = std::fs::read_to_string(path).map_err(|e| located(1, 1, format!("cannot read the file: {e}")))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| located(1, 1, format!("cannot read the file: {e}")))?;
     let file: CalibrationFile = ron::Options::default()
         .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
         .from_str(&text)
@@ -155,7 +156,14 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
             || f.start.is_some_and(|s| !(f.min..=f.max).contains(&s))
         {
             let p = pos(&format!("free[{i}]"));
-            return Err(located(p.line, p.col, format!("free[{i}] ({}): need finite min < max and start within them", f.field)));
+            return Err(located(
+                p.line,
+                p.col,
+                format!(
+                    "free[{i}] ({}): need finite min < max and start within them",
+                    f.field
+                ),
+            ));
         }
     }
     for (name, v) in [
@@ -165,13 +173,21 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
     ] {
         if !(v.is_finite() && v >= 0.0) {
             let p = pos(name);
-            return Err(located(p.line, p.col, format!("{name} = {v} is outside its valid range [0, inf)")));
+            return Err(located(
+                p.line,
+                p.col,
+                format!("{name} = {v} is outside its valid range [0, inf)"),
+            ));
         }
     }
     let scenario_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
     let scenario_text = std::fs::read_to_string(&scenario_path).map_err(|e| {
         let p = pos("scenario");
-        located(p.line, p.col, format!("scenario {}: {e}", scenario_path.display()))
+        located(
+            p.line,
+            p.col,
+            format!("scenario {}: {e}", scenario_path.display()),
+        )
     })?;
     let spec_text = std::fs::read_to_string(spec_path).map_err(|e| Error::io(spec_path, e))?;
     let c = Calibration {
@@ -182,7 +198,8 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
         spec_path: spec_path.to_path_buf(),
     };
     // Every field must be settable: try the starting point.
-    c.apply(&c.start()).map_err(|e| e.context(path.display().to_string()))?;
+    c.apply(&c.start())
+        .map_err(|e| e.context(path.display().to_string()))?;
     Ok(c)
 }
 
@@ -213,14 +230,20 @@ impl Calibration {
     pub fn apply(&self, values: &[f64]) -> Result<(Scenario, LogSpec)> {
         let (s, l) = self.texts(values)?;
         let scenario = crate::scenario::parse(&s).map_err(|e| {
-            Error::BadInput(format!("{} with the free values {values:?}: {e}", self.scenario_path.display()))
+            Error::BadInput(format!(
+                "{} with the free values {values:?}: {e}",
+                self.scenario_path.display()
+            ))
         })?;
         let spec = parse_spec(&l, &self.spec_path)?;
         Ok((scenario, spec))
     }
 
     fn moves_reference(&self) -> bool {
-        self.file.free.iter().any(|f| f.field.starts_with("log.reference"))
+        self.file
+            .free
+            .iter()
+            .any(|f| f.field.starts_with("log.reference"))
     }
 }
 
@@ -271,7 +294,8 @@ impl Problem<'_> {
     }
 
     fn runs(&self, values: &[f64]) -> Result<Runs> {
-        self.evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.evaluations
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let (scenario, spec) = self.calibration.apply(values)?;
         let reloaded;
         let logs = if self.calibration.moves_reference() {
@@ -289,7 +313,9 @@ impl Problem<'_> {
                 let run = driven(&scenario, log, &spec)?;
                 let trace = simulate(&run).map_err(|p| Error::Diverged(p.error))?;
                 let m = compare(&trace, log);
-                let per = analyse_trace(&run, trace).ok().and_then(|o| o.summary.per_measured);
+                let per = analyse_trace(&run, trace)
+                    .ok()
+                    .and_then(|o| o.summary.per_measured);
                 Ok((m, per))
             })
             .collect()
@@ -355,7 +381,11 @@ pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
     let mut simplex = vec![u0.clone()];
     for i in 0..u0.len() {
         let mut v = u0.clone();
-        v[i] = if v[i] + 0.2 <= 1.0 { v[i] + 0.2 } else { v[i] - 0.2 };
+        v[i] = if v[i] + 0.2 <= 1.0 {
+            v[i] + 0.2
+        } else {
+            v[i] - 0.2
+        };
         simplex.push(v);
     }
     let solver = NelderMead::new(simplex)
@@ -395,7 +425,10 @@ pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
     let (_, spec) = c.apply(&values)?;
     let logs = if c.moves_reference() {
         let (plans, reference) = prepare(paths, &spec)?;
-        plans.par_iter().map(|p| load(p, &spec, reference)).collect::<Result<Vec<_>>>()?
+        plans
+            .par_iter()
+            .map(|p| load(p, &spec, reference))
+            .collect::<Result<Vec<_>>>()?
     } else {
         problem.logs.clone()
     };
@@ -405,24 +438,35 @@ pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
         .zip(&runs)
         .map(|(l, (mm, per_sim))| {
             let samples: Vec<_> = l.samples.iter().map(|e| e.sample).collect();
-            let per = crate::analysis::analyse(&spec.geometry(), &samples, l.plan.steady_after_s, None, None)
-                .ok()
-                .and_then(|a| a.steady.per_measured);
+            let per = crate::analysis::analyse(
+                &spec.geometry(),
+                &samples,
+                l.plan.steady_after_s,
+                None,
+                None,
+            )
+            .ok()
+            .and_then(|a| a.steady.per_measured);
             (l.plan.name.clone(), *mm, per, *per_sim)
         })
         .collect();
     let (mut scenario_text, spec_text) = c.texts(&values)?;
     if let Some((ka, kb)) = k {
-        scenario_text = set_field(&scenario_text, "analysis.k_alpha", &format!("{ka:?}")).map_err(|e| Error::BadInput(e.0))?;
-        scenario_text = set_field(&scenario_text, "analysis.k_beta", &format!("{kb:?}")).map_err(|e| Error::BadInput(e.0))?;
+        scenario_text = set_field(&scenario_text, "analysis.k_alpha", &format!("{ka:?}"))
+            .map_err(|e| Error::BadInput(e.0))?;
+        scenario_text = set_field(&scenario_text, "analysis.k_beta", &format!("{kb:?}"))
+            .map_err(|e| Error::BadInput(e.0))?;
     }
-    crate::scenario::parse(&scenario_text).map_err(|e| Error::BadInput(format!("the calibrated scenario: {e}")))?;
+    crate::scenario::parse(&scenario_text)
+        .map_err(|e| Error::BadInput(format!("the calibrated scenario: {e}")))?;
     Ok(Calibrated {
         values,
         std_errors,
         cost_start,
         cost,
-        evaluations: problem.evaluations.load(std::sync::atomic::Ordering::Relaxed),
+        evaluations: problem
+            .evaluations
+            .load(std::sync::atomic::Ordering::Relaxed),
         fits,
         k,
         scenario_text,
@@ -451,14 +495,31 @@ pub fn write(out_dir: &Path, c: &Calibration, r: &Calibrated) -> Result<()> {
         r.cost_start,
         r.evaluations
     );
-    write_file_atomic(&out_dir.join("calibrated.ron"), (header.clone() + &r.scenario_text).as_bytes())?;
-    write_file_atomic(&out_dir.join("calibrated_spec.ron"), (header + &r.spec_text).as_bytes())?;
+    write_file_atomic(
+        &out_dir.join("calibrated.ron"),
+        (header.clone() + &r.scenario_text).as_bytes(),
+    )?;
+    write_file_atomic(
+        &out_dir.join("calibrated_spec.ron"),
+        (header + &r.spec_text).as_bytes(),
+    )?;
     let rows: Vec<Vec<String>> = r
         .fits
         .iter()
-        .map(|(n, m, pm, ps)| vec![n.clone(), num(m.rms_path_m), num(m.rms_yaw_rate_degps), opt(*pm), opt(*ps)])
+        .map(|(n, m, pm, ps)| {
+            vec![
+                n.clone(),
+                num(m.rms_path_m),
+                num(m.rms_yaw_rate_degps),
+                opt(*pm),
+                opt(*ps),
+            ]
+        })
         .collect();
-    write_file_atomic(&out_dir.join("fit.csv"), csv_text(&FIT_COLUMNS, &rows).as_bytes())?;
+    write_file_atomic(
+        &out_dir.join("fit.csv"),
+        csv_text(&FIT_COLUMNS, &rows).as_bytes(),
+    )?;
     let prow: Vec<Vec<String>> = c
         .file
         .free
