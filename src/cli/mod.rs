@@ -1,8 +1,11 @@
 //! The command line: one file per subcommand, each with `run(args)`.
 
+pub mod calibrate;
 pub mod check;
+pub mod log;
 pub mod paper;
 pub mod per;
+pub mod predict;
 pub mod progress;
 pub mod rank;
 pub mod run;
@@ -40,6 +43,12 @@ pub enum Command {
     Sweep(sweep::Args),
     /// Join the shard outputs of a sweep into one runs.csv.
     Merge(sweep::MergeArgs),
+    /// Analyse measured logs like simulated runs: V, γ, α, β from the pose.
+    Log(log::Args),
+    /// Fit a scenario's free parameters to logs by simulating their commands.
+    Calibrate(calibrate::Args),
+    /// Drive a scenario's vehicle with logs' commands and compare with the logs.
+    Predict(predict::Args),
     /// Regenerate the validation reports under validation/.
     Validate(validate::Args),
     /// Rank AS, RS and ES for a scenario's vehicle over a duty cycle of steady turns.
@@ -55,6 +64,9 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Merge(a) => sweep::merge(a),
+        Command::Log(a) => log::run(a),
+        Command::Predict(a) => predict::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
         Command::Validate(a) => validate::run(a),
         Command::Rank(a) => rank::run(a),
     }

@@ -1,0 +1,11 @@
+//! Measured vehicles: logs analysed like simulated runs ([`logs`]), the
+//! simulator driven by a log's commands and compared with it ([`drive`],
+//! [`predict`]), and the scenario's free parameters fitted to logs
+//! ([`calibrate`]).
+
+pub mod calibrate;
+pub mod drive;
+pub mod logs;
+pub mod predict;
+
+pub use logs::{analyse_logs, load, prepare, LogPlan, MeasuredLog, ReferenceEstimate};
