@@ -37,6 +37,8 @@ from . import _native
 from ._errors import CosimError, InputError, RunError, ScenarioError
 
 __all__ = [
+    "rank",
+    "log",
     "run",
     "Run",
     "check",
@@ -221,6 +223,71 @@ def per(
     flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
     out = _native.per(geometry, flat[0], radius_m is not None, *flat[1:])
     return out.reshape(shape)
+
+
+def rank(
+    path: PathLike,
+    *,
+    radius_m: Any,
+    speed_mps: Any,
+    drive: str = "same",
+    jobs: int = 0,
+    out_dir: Optional[PathLike] = None,
+) -> Table:
+    """Ranks the three steering geometries for the scenario's vehicle, as
+    ``cosim rank``: the vehicle rebuilt as AS, RS and ES by one matching
+    rule (same mass, yaw inertia, CG fraction, tyres, track, wheelbase;
+    terrain patches dropped) and driven on steady turns over every radius ×
+    speed. Returns ranking.csv: ``geometry`` (str), ``radius_m`` (m),
+    ``speed_mps`` (m/s), ``lat_accel_mps2`` (m/s²), ``alpha_deg``,
+    ``beta_deg`` (deg), ``per``, ``dead_reckoning_error_per_100m_m`` (m per
+    100 m travelled), ``steering_deg`` (deg), ``note`` (str: why a run
+    could not be made, e.g. a radius beyond the steering lock); float64
+    columns with NaN for an empty cell.
+
+    Args:
+        path: the scenario file (RON) whose vehicle and ground are ranked.
+        radius_m: path radii (m), positive; a number or a sequence.
+        speed_mps: speeds (m/s), positive; a number or a sequence.
+        drive: ``"same"`` (the scenario's drive layout for all three) or
+            ``"usual"`` (AS rear, RS and ES all-wheel).
+        jobs: worker threads, 0 for all cores.
+        out_dir: where ``rank_<name>/`` (ranking.csv, report.md) is
+            written; default a temporary folder, removed afterwards.
+    """
+    if drive not in ("same", "usual"):
+        raise InputError(f"rank: drive must be 'same' or 'usual', got {drive!r}")
+    radii = [float(x) for x in np.atleast_1d(np.asarray(radius_m, dtype=np.float64))]
+    speeds = [float(x) for x in np.atleast_1d(np.asarray(speed_mps, dtype=np.float64))]
+    if out_dir is not None:
+        columns, _dir = _native.rank(os.fspath(path), radii, speeds, drive == "usual", jobs, os.fspath(out_dir))
+        return _table(columns)
+    with tempfile.TemporaryDirectory(prefix="cosim-rank-") as tmp:
+        columns, _dir = _native.rank(os.fspath(path), radii, speeds, drive == "usual", jobs, tmp)
+        return _table(columns)
+
+
+def log(logs, *, spec: PathLike, out_dir: Optional[PathLike] = None) -> Table:
+    """Measured logs through the same analysis as a simulated run, as
+    ``cosim log``: V, γ, α, β estimated from each log's pose, the steady
+    part detected. Returns log_summary.csv, one row per log (``log`` and
+    ``geometry`` str, the rest float64 in the units their names give).
+
+    Args:
+        logs: a log file (CSV) or a sequence of them.
+        spec: the log spec (RON): columns, units, time format, vehicle.
+        out_dir: where each log's folder and log_summary.csv are written;
+            default a temporary folder, removed afterwards.
+
+    Raises:
+        ScenarioError: the spec is bad (with its line and column).
+        CosimError: a log is bad (its message names the file and row).
+    """
+    paths = [os.fspath(logs)] if isinstance(logs, (str, os.PathLike)) else [os.fspath(p) for p in logs]
+    if out_dir is not None:
+        return _table(_native.log(paths, os.fspath(spec), os.fspath(out_dir)))
+    with tempfile.TemporaryDirectory(prefix="cosim-log-") as tmp:
+        return _table(_native.log(paths, os.fspath(spec), tmp))
 
 
 def sweep(

@@ -39,3 +39,13 @@ def sweep(
     shard: Optional[str] = None,
     traces: bool = False,
 ) -> Tuple[_Columns, str]: ...
+
+def rank(
+    path: str,
+    radii_m: List[float],
+    speeds_mps: List[float],
+    usual_drive: bool,
+    jobs: int,
+    out_dir: str,
+) -> Tuple[_Columns, str]: ...
+def log(logs: List[str], spec: str, out_dir: str) -> _Columns: ...

@@ -232,6 +232,90 @@ fn sweep<'py>(
     }
 }
 
+/// A CSV file cosim wrote, as typed columns.
+fn read_table(
+    file: &std::path::Path,
+    is_text: fn(&str) -> bool,
+) -> cosim::Result<Vec<table::Column>> {
+    let mut reader = csv::Reader::from_path(file)?;
+    let header: Vec<String> = reader.headers()?.iter().map(str::to_string).collect();
+    let rows = reader
+        .records()
+        .map(|r| r.map(|r| r.iter().map(str::to_string).collect::<Vec<_>>()))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(table::inferred(&header, &rows, is_text))
+}
+
+/// Ranks AS, RS and ES for a scenario's vehicle, as `cosim rank`; returns
+/// ranking.csv's columns and the folder written.
+#[pyfunction]
+fn rank<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    radii_m: Vec<f64>,
+    speeds_mps: Vec<f64>,
+    usual_drive: bool,
+    jobs: usize,
+    out_dir: PathBuf,
+) -> PyResult<(Bound<'py, PyList>, String)> {
+    let base = cosim::scenario::load(&path).map_err(|e| errors::scenario_error(py, &e))?;
+    if let Some(bad) = radii_m.iter().chain(&speeds_mps).find(|x| !(**x > 0.0)) {
+        return Err(errors::input_error(
+            py,
+            format!("rank: radii and speeds must be positive, got {bad}"),
+        ));
+    }
+    let plan = cosim::rank::RankPlan {
+        base,
+        radii_m,
+        speeds_mps,
+        drive: if usual_drive {
+            cosim::rank::DriveRule::Usual
+        } else {
+            cosim::rank::DriveRule::Same
+        },
+        command: format!("cosim.rank({:?})", path.display().to_string()),
+    };
+    let done = py.detach(|| -> cosim::Result<_> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| cosim::Error::BadInput(format!("cannot start {jobs} threads: {e}")))?;
+        let rows = pool.install(|| cosim::rank::rank(&plan, &|| {}));
+        let dir = cosim::rank::write(&out_dir, &plan, &rows)?;
+        let columns = read_table(&dir.join("ranking.csv"), |n| {
+            matches!(n, "geometry" | "note")
+        })?;
+        Ok((columns, dir.display().to_string()))
+    });
+    match done {
+        Err(e) => Err(errors::to_py(py, e)),
+        Ok((columns, dir)) => Ok((table::to_python(py, columns)?, dir)),
+    }
+}
+
+/// Measured logs through the analysis, as `cosim log`; returns
+/// log_summary.csv's columns.
+#[pyfunction]
+fn log<'py>(
+    py: Python<'py>,
+    logs: Vec<PathBuf>,
+    spec: PathBuf,
+    out_dir: PathBuf,
+) -> PyResult<Bound<'py, PyList>> {
+    let spec = cosim::log::load_spec(&spec).map_err(|e| errors::scenario_error(py, &e))?;
+    let done = py.detach(|| -> cosim::Result<_> {
+        cosim::measured::analyse_logs(&out_dir, &logs, &spec)?;
+        read_table(&out_dir.join("log_summary.csv"), |n| {
+            matches!(n, "log" | "geometry")
+        })
+    });
+    match done {
+        Err(e) => Err(errors::to_py(py, e)),
+        Ok(columns) => table::to_python(py, columns),
+    }
+}
+
 /// The extension module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -241,5 +325,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(per, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(rank, m)?)?;
+    m.add_function(wrap_pyfunction!(log, m)?)?;
     Ok(())
 }

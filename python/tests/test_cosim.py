@@ -136,6 +136,12 @@ def bad_copy(tmp_path, old: str, new: str):
     return path
 
 
+def line_of(text: str) -> int:
+    """The 1-based line of mine_turn.ron on which `text` first stands."""
+    whole = (SCENARIOS / "mine_turn.ron").read_text()
+    return whole[: whole.index(text)].count("\n") + 1
+
+
 def cli_location(cli, path):
     """FILE, LINE, COL, message of `cosim check` (exit 2)."""
     p = cli("check", path, check=False)
@@ -151,10 +157,10 @@ def test_check_raises_a_located_scenario_error(tmp_path, cli):
     e = info.value
     assert isinstance(e, ValueError)
     assert (e.file, e.line, e.col, e.message) == cli_location(cli, path)
-    assert (e.line, e.col) == (45, 27)
+    assert (e.line, e.col) == (line_of("mu: 0.2,"), 27)
     assert e.field == "terrain.patches[1].mu"
     assert e.valid_range == "(0, 2]"
-    assert str(e) == f"{path}:45:27: terrain.patches[1].mu = 0 is outside its valid range (0, 2]"
+    assert str(e) == f"{path}:{e.line}:27: terrain.patches[1].mu = 0 is outside its valid range (0, 2]"
 
 
 def test_valid_range_with_its_unit(tmp_path, cli):
@@ -173,7 +179,7 @@ def test_a_syntax_error_has_a_line_and_column_but_no_field(tmp_path, cli):
         cosim.check(path)
     e = info.value
     assert (e.file, e.line, e.col, e.message) == cli_location(cli, path)
-    assert e.line == 27 and e.field is None and e.valid_range is None
+    assert e.line == line_of("track_m: 2.4,") and e.field is None and e.valid_range is None
 
 
 def test_a_bad_dict_names_the_field():
@@ -292,3 +298,35 @@ def test_ctrl_c_stops_a_long_run_and_the_gil_is_released(tmp_path):
     assert elapsed < 3.0, f"stopped after {elapsed:.1f} s"
     assert len(ticks) > 20, "the other thread did not run: the GIL was held"
     assert list(tmp_path.iterdir()) == []
+
+
+# --- rank and log ------------------------------------------------------------
+
+
+def test_rank_equals_the_cli_ranking_csv(cli, tmp_path):
+    scenario = SCENARIOS / "paper_turn_ackermann.ron"
+    cli("rank", scenario, "--radius", "0.5,10", "--speed", "2", "-o", tmp_path / "cli", "-q")
+    cli_file = tmp_path / "cli" / "rank_paper_turn_ackermann" / "ranking.csv"
+    expected = read_csv(cli_file)
+    got = cosim.rank(scenario, radius_m=[0.5, 10.0], speed_mps=2.0, out_dir=tmp_path / "py")
+    assert list(got.columns) == list(expected.columns)
+    assert list(got["geometry"]) == ["ackermann", "articulated", "explicit"] * 2
+    assert got["per"].dtype == np.float64 and math.isnan(got["per"][0])  # 0.5 m: beyond the lock
+    assert "beyond the steering lock" in got["note"][0]
+    for name in ["radius_m", "speed_mps", "alpha_deg", "beta_deg", "per", "dead_reckoning_error_per_100m_m"]:
+        assert np.array_equal(got[name].to_numpy(), expected[name].to_numpy(dtype=np.float64), equal_nan=True), name
+    assert (tmp_path / "py/rank_paper_turn_ackermann/ranking.csv").read_bytes() == cli_file.read_bytes()
+    with pytest.raises(cosim.InputError):
+        cosim.rank(scenario, radius_m=0.0, speed_mps=2.0)
+
+
+def test_log_equals_the_cli_log_summary(cli, tmp_path):
+    data = SCENARIOS.parent / "data" / "hunter_se"
+    spec = SCENARIOS / "logs" / "hunter_se.ron"
+    logs = [data / "skidpad_ccw_t_0_2_s_0_1047.csv", data / "skidpad_ccw_t_0_6_s_0_3142.csv"]
+    cli("log", *logs, "--spec", spec, "-o", tmp_path / "cli")
+    expected = read_csv(tmp_path / "cli" / "log_summary.csv")
+    got = cosim.log(logs, spec=spec, out_dir=tmp_path / "py")
+    assert list(got.columns) == list(expected.columns)
+    assert len(got) == 2 and got["k_beta"].dtype == np.float64
+    assert (tmp_path / "py/log_summary.csv").read_bytes() == (tmp_path / "cli/log_summary.csv").read_bytes()
