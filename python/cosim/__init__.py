@@ -39,6 +39,7 @@ from ._errors import CosimError, InputError, RunError, ScenarioError
 __all__ = [
     "rank",
     "log",
+    "calibrate",
     "run",
     "Run",
     "check",
@@ -288,6 +289,21 @@ def log(logs, *, spec: PathLike, out_dir: Optional[PathLike] = None) -> Table:
         return _table(_native.log(paths, os.fspath(spec), os.fspath(out_dir)))
     with tempfile.TemporaryDirectory(prefix="cosim-log-") as tmp:
         return _table(_native.log(paths, os.fspath(spec), tmp))
+
+
+def calibrate(calibration: PathLike, *, logs, spec: PathLike, out_dir: PathLike) -> Dict[str, Table]:
+    """Fits the free fields of a calibration file to measured logs, as
+    ``cosim calibrate`` (Nelder–Mead over runs of the scenario driven by each
+    log's commands; uncertainties from the Jacobian). Writes ``out_dir``
+    (calibrated.ron, calibrated_spec.ron, fit.csv, parameters.csv,
+    report.md) and returns ``{"parameters": …, "fit": …}``: parameters.csv
+    (``field`` str, ``value``, ``std_error``, ``min``, ``max`` in the
+    field's own unit) and fit.csv (one row per log). A fit runs the
+    simulator many times: minutes, not seconds.
+    """
+    paths = [os.fspath(logs)] if isinstance(logs, (str, os.PathLike)) else [os.fspath(p) for p in logs]
+    parameters, fit = _native.calibrate(os.fspath(calibration), paths, os.fspath(spec), os.fspath(out_dir))
+    return {"parameters": _table(parameters), "fit": _table(fit)}
 
 
 def sweep(

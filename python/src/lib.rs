@@ -316,6 +316,31 @@ fn log<'py>(
     }
 }
 
+/// Fits a calibration file's free fields to logs, as `cosim calibrate`;
+/// writes its folder and returns parameters.csv's and fit.csv's columns.
+#[pyfunction]
+fn calibrate<'py>(
+    py: Python<'py>,
+    calibration: PathBuf,
+    logs: Vec<PathBuf>,
+    spec: PathBuf,
+    out_dir: PathBuf,
+) -> PyResult<(Bound<'py, PyList>, Bound<'py, PyList>)> {
+    let c = cosim::measured::calibrate::load_calibration(&calibration, &spec)
+        .map_err(|e| errors::to_py(py, e))?;
+    let done = py.detach(|| -> cosim::Result<_> {
+        let r = cosim::measured::calibrate::calibrate(&c, &logs)?;
+        cosim::measured::calibrate::write(&out_dir, &c, &r)?;
+        let parameters = read_table(&out_dir.join("parameters.csv"), |n| n == "field")?;
+        let fit = read_table(&out_dir.join("fit.csv"), |n| n == "log")?;
+        Ok((parameters, fit))
+    });
+    match done {
+        Err(e) => Err(errors::to_py(py, e)),
+        Ok((p, f)) => Ok((table::to_python(py, p)?, table::to_python(py, f)?)),
+    }
+}
+
 /// The extension module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -327,5 +352,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(rank, m)?)?;
     m.add_function(wrap_pyfunction!(log, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     Ok(())
 }

@@ -330,3 +330,12 @@ def test_log_equals_the_cli_log_summary(cli, tmp_path):
     assert list(got.columns) == list(expected.columns)
     assert len(got) == 2 and got["k_beta"].dtype == np.float64
     assert (tmp_path / "py/log_summary.csv").read_bytes() == (tmp_path / "cli/log_summary.csv").read_bytes()
+
+
+def test_calibrate_refuses_a_bad_calibration_file_with_its_location(tmp_path):
+    spec = SCENARIOS / "logs" / "hunter_se.ron"
+    bad = tmp_path / "bad.ron"
+    bad.write_text((SCENARIOS / "logs" / "hunter_se_calibrate.ron").read_text().replace("free:", "frea:", 1))
+    with pytest.raises(cosim.ScenarioError) as info:
+        cosim.calibrate(bad, logs=[], spec=spec, out_dir=tmp_path / "out")
+    assert info.value.line is not None and "frea" in str(info.value)
