@@ -79,6 +79,7 @@ fn markdown(figs: &[Figure], claims: &[Claim], rel: &str) -> String {
             c.verdict.split(':').next().unwrap_or("")
         );
     }
+    let _ = writeln!(md, "\n**What a reviewer would ask next.** Publish the random walk of Fig. 8 or its generator: the one cosim draws breaks the paper's own description of it, and an ensemble that obeys the description puts ES's Fig. 9 lead near 46 %, below the stated 50 %. State the vehicle lengths of Fig. 4–6 and the RS length ratio r, on which the AS-against-RS comparisons turn. Say which reading of \"60 % more accurate\" is meant. And justify one slip percentage for all three geometries: under emergent slip the slip angles follow the lateral acceleration, not γ (`slip_percentage.md`), and the ranking follows the handling balance (`geometry_ranking.md`).");
     let _ = writeln!(md, "\n## Claims\n");
     let rows: Vec<Vec<String>> = claims
         .iter()
@@ -107,6 +108,7 @@ fn markdown(figs: &[Figure], claims: &[Claim], rel: &str) -> String {
         "- Fig. 7–9, 12–13: V = 1 m/s, R = 3 m, L = 2 m, {PAPER_STEPS} steps over one lap (Δt = 2π·3/360 s), RK4. Random walk of the percentages: kα from {}, kβ from {}, fixed step {}, bounds [{}, {}], seed {WALK_SEED}. The paper's walk is not published, so Fig. 7–9 and 12–13 match it in kind, not point by point.",
         wa.start, wb.start, wa.step, wa.min, wa.max
     );
+    let _ = writeln!(md, "- Ensemble for Fig. 9 and 13: {} walks of the same kind conditioned exactly on the paper's description (kα > kβ at steps 0–{}, kβ > kα at steps {}–{}), seeds {}–{}: a backward pass gives each state the probability of obeying the description to the end, and each walk is drawn forward with its moves weighted by it (Doob's h-transform). Median and 5–95 % range of the error ratios in the claims above.", laps::ENSEMBLE_SIZE, laps::OVERSTEER_UNTIL - 1, laps::UNDERSTEER_FROM, PAPER_STEPS - 1, laps::ENSEMBLE_SEED, laps::ENSEMBLE_SEED + laps::ENSEMBLE_SIZE as u64 - 1);
     let _ = writeln!(md, "- Fig. 12–13: \"the RS slip angles from Fig. 8 applied to the three vehicles\" is read as the same α(t), β(t) in radians (kα·γ_RS, kβ·γ_RS) for all three.\n");
     let _ = writeln!(md, "## Figures\n");
     for f in figs {
