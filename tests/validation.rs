@@ -59,3 +59,51 @@ fn committed_reports_match_the_code() {
         "validation/paper.md is stale: run `cosim validate`"
     );
 }
+
+/// The headline of geometry_ranking.md recomputed at reduced size through
+/// the library: the decision map's two anchor cells (CG 0.9 m, oversteer,
+/// and the reference car's 1.43 m, understeer, at R = 5 m, V = 4 m/s, same
+/// rear-axle radius) give ES's margin and its geometric / slip split as
+/// committed, and the ranking that the report states: ES first on the
+/// understeering car, AS first on the oversteering one, about a third of
+/// ES's lead over AS from ES's own slip. Same tolerance as above: the runs
+/// are deterministic.
+#[test]
+fn headline_ranking_margin_is_recomputed() {
+    use cosim::validate::ranking::{cell_key, decision_map, Matching, QUICK_CG_M, QUICK_RADIUS_M};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let committed = read_keys(&root.join("validation/geometry_ranking/keys.csv")).unwrap();
+    let key = |k: &str| {
+        committed
+            .iter()
+            .find(|(n, _)| n == k)
+            .unwrap_or_else(|| panic!("{k} is not in the committed keys.csv; run `cosim validate`"))
+            .1
+    };
+    let cells = decision_map(&QUICK_CG_M, &[QUICK_RADIUS_M], &[Matching::Radius]).unwrap();
+    for c in &cells {
+        let k = cell_key(c);
+        let (total, geometric, slip) = c.split();
+        for (name, value) in [
+            ("es_margin_per", c.es_margin_per()),
+            ("es_margin_error", c.es_margin_error()),
+            ("split_total", total),
+            ("split_geometric", geometric),
+            ("split_slip", slip),
+        ] {
+            let expected = key(&format!("{k}_{name}"));
+            assert!(
+                (value - expected).abs() <= 2e-9 + 1e-6 * expected.abs(),
+                "{k}_{name} = {value}, committed {expected}: geometry_ranking.md is stale"
+            );
+        }
+    }
+    let (over, under) = (&cells[0], &cells[1]);
+    assert_eq!((over.cg_m, under.cg_m), (0.9, 1.43));
+    assert!(over.beta_minus_alpha_deg() < 0.0 && under.beta_minus_alpha_deg() > 0.0);
+    assert!(under.es_margin_per() > 0.0 && under.es_margin_error() > 0.0);
+    assert!(over.es_margin_per() < 0.0 && over.es_margin_error() < 0.0);
+    assert!(!over.es_beats_as() && under.es_beats_as());
+    let (total, _, slip) = under.split();
+    assert!((0.2..0.5).contains(&(slip / total)), "{slip} of {total}");
+}
