@@ -898,11 +898,11 @@ fn map_section(cells: &[MapCell], rep: &mut Report) -> Result<MapSection> {
     let as_wins_ovr = ovr.iter().filter(|c| !c.es_beats_as()).count();
     let es_wins_und = und.iter().filter(|c| c.es_margin_per() > 0.0).count();
     let conclusion = format!(
-        "**Which geometry?** It depends on the handling balance. On the understeering cars (K > 0, β > α) ES ranks first in {es_wins_und} of {} cells, ahead of AS by up to {} by |PER| but ahead of the better of AS and RS (RS) by at most {}, and by at most {} at R = {} m. On the oversteering cars (α > β, the sign of the paper's LHD percentages) AS beats ES in {as_wins_ovr} of {} cells: the paper's ranking reverses; ES wins there only very near neutral on the tightest turn, where every PER passes close to zero. Choose ES, or RS, which comes within a few per cent of it, for an understeering vehicle whose duty is tight turns; AS for an oversteering one; on wide turns (R ≥ 15 L) the geometries differ by about 1 %, so choose for manoeuvrability and packaging and reduce positioning error through tyres, load distribution and speed.\n",
+        "**Which geometry?** It depends on the handling balance. On the understeering cars (K > 0, β > α) ES ranks first in {es_wins_und} of {} cells, ahead of AS by up to {} by |PER| but ahead of the better of AS and RS (RS) by at most {}, and by at most {:.1} % at R = {} m. On the oversteering cars (α > β, the sign of the paper's LHD percentages) AS beats ES in {as_wins_ovr} of {} cells: the paper's ranking reverses; ES wins there only very near neutral on the tightest turn, where every PER passes close to zero. Choose ES, or RS, which comes within a few per cent of it, for an understeering vehicle whose duty is tight turns; AS for an oversteering one; on wide turns (R ≥ 15 L) the geometries differ by about 1 %, so choose for manoeuvrability and packaging and reduce positioning error through tyres, load distribution and speed.\n",
         und.len(),
         pct0(max_of(&und, &|c| c.split().0)),
         pct0(max_of(&und, &MapCell::es_margin_per)),
-        format!("{:.1} %", 100.0 * far(&und)),
+        100.0 * far(&und),
         radii[radii.len() - 1],
         ovr.len()
     );
