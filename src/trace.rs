@@ -51,6 +51,14 @@ pub struct WheelSample {
     pub fx_n: f64,
     /// Steer angle of the wheel relative to its body (rad).
     pub steer_rad: f64,
+    /// Slip ratio κ = (ωr − v_long)/max(|v_long|, v_min) at the end of the
+    /// step; 0 without wheel spin (the wheel is taken to roll without slip).
+    pub kappa: f64,
+    /// Wheel speed ω at the end of the step (rad/s); `None` without wheel spin.
+    pub omega_radps: Option<f64>,
+    /// Drive torque the driveline puts on the wheel over the step, brake
+    /// torque excluded (N·m); `None` without wheel spin.
+    pub torque_nm: Option<f64>,
 }
 
 /// The state at time `t_s` and the forces applied over the step that follows.

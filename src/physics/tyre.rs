@@ -99,6 +99,43 @@ pub enum ForceLaw {
     },
 }
 
+impl ForceLaw {
+    /// The law in normalised form, F/D = φ(x) for x = C·(slip)/D ≥ 0, the
+    /// slip in units of the slip at which the linear part alone would reach
+    /// the peak D (x = 1): Linear φ = min(x, 1); Fiala φ = x − x²/3 + x³/27
+    /// for x < 3, else 1; Magic Formula φ = sin(C atan(x/C − E (x/C − atan(x/C)))),
+    /// since B·s = C_α s/(C D) = x/C. Every φ has φ(0) = 0, φ'(0) = 1, φ ≤ 1.
+    #[inline]
+    pub fn shape(&self, x: f64) -> f64 {
+        match *self {
+            Self::Linear => x.min(1.0),
+            Self::Fiala => {
+                if x < 3.0 {
+                    x - x * x / 3.0 + x * x * x / 27.0
+                } else {
+                    1.0
+                }
+            }
+            Self::MagicFormula { c, e } => {
+                let bs = x / c;
+                (c * (bs - e * (bs - bs.atan())).atan()).sin()
+            }
+        }
+    }
+}
+
+/// A tyre's longitudinal properties when its wheel spins: the slip
+/// stiffness and the friction of the longitudinal direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LongitudinalTyre {
+    /// Longitudinal slip stiffness C_κ = ∂F_x/∂κ at κ = 0 (N per unit slip
+    /// ratio), constant with load.
+    pub slip_stiffness_n: f64,
+    /// μ_x / μ_y: the longitudinal friction over the lateral one (the
+    /// ground's μ), so the friction ellipse has semi-axes μ_x F_z and μ_y F_z.
+    pub friction_ratio: f64,
+}
+
 /// A tyre: its force law, its stiffness law and its relaxation length.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TyreModel {
@@ -159,6 +196,61 @@ impl TyreModel {
             }
         };
         -f
+    }
+
+    /// Combined-slip force (F_x, F_y) in the wheel frame (N) at slip ratio
+    /// `kappa` κ = (ωr − v_long)/max(|v_long|, v_min) and tyre slip angle
+    /// `slip_rad` s, on a surface of friction `mu` (= μ_y), with the
+    /// longitudinal properties `long`.
+    ///
+    /// Each direction is the same force law ([`ForceLaw::shape`]) with its
+    /// own stiffness and peak: x_x = C_κ κ / (μ_x F_z) and x_y = C_α z / (μ_y F_z)
+    /// with z = tan s for Fiala (brush), s otherwise, as in
+    /// [`Self::lateral_force_n`]. Combined by the normalised-slip form of the
+    /// brush model (Pacejka 2006, §3.2.3: in the brush model with isotropic
+    /// stiffness and friction the force is F(σ)·σ/|σ|, opposite the slip
+    /// velocity, its magnitude the pure-slip curve at the combined slip |σ|),
+    /// generalised to C_κ ≠ C_α and μ_x ≠ μ_y by normalising each slip by its
+    /// own sliding slip: with x = |(x_x, x_y)|,
+    ///
+    /// F_x = μ_x F_z φ(x) x_x/x,  F_y = −μ_y F_z φ(x) x_y/x,
+    ///
+    /// so (F_x/μ_xF_z)² + (F_y/μ_yF_z)² = φ(x)² ≤ 1: a friction ellipse with
+    /// semi-axes μ_x F_z and μ_y F_z, reached when the combined slip saturates.
+    /// With κ = 0 it is [`Self::lateral_force_n`] (μ_y = μ), with s = 0 the
+    /// pure longitudinal law D_x φ(C_κ κ/D_x). A spinning or locked wheel
+    /// (|κ| large) thus loses its lateral force, as a real one does.
+    #[inline]
+    pub fn combined_force_n(
+        &self,
+        kappa: f64,
+        slip_rad: f64,
+        fz_n: f64,
+        mu: f64,
+        long: &LongitudinalTyre,
+    ) -> (f64, f64) {
+        let dy = (mu * fz_n).max(0.0);
+        let dx = dy * long.friction_ratio;
+        if dy == 0.0 {
+            return (0.0, 0.0);
+        }
+        let shape = match self.law {
+            ForceLaw::MagicFormula { c, .. } => c,
+            _ => 0.0,
+        };
+        let c_alpha = self.stiffness.at(fz_n, dy, shape);
+        let z = match self.law {
+            ForceLaw::Fiala => slip_rad.tan(),
+            _ => slip_rad,
+        };
+        let xx = long.slip_stiffness_n * kappa / dx;
+        let xy = c_alpha * z / dy;
+        let x = xx.hypot(xy);
+        if x == 0.0 || !x.is_finite() {
+            return (0.0, 0.0);
+        }
+        let per = self.law.shape(x) / x;
+        (dx * per * xx, -dy * per * xy)
     }
 
     /// Cornering stiffness ∂|F|/∂s at s = 0 (N/rad) at load `fz_n` and friction `mu`.
@@ -371,6 +463,46 @@ mod tests {
             (t - tau).abs() <= tau * dt / tau + dt,
             "63 % at {t} s, τ = {tau} s"
         );
+    }
+
+    /// The combined law is each pure-slip law where the other slip is zero
+    /// (the same arithmetic up to the normalisation: measured ≤ 2 ulps,
+    /// bound 1e-14 relative), and never outside the friction ellipse
+    /// (φ ≤ 1; bound 1 + 1e-12 for rounding).
+    #[test]
+    fn combined_slip_reduces_to_pure_slip_and_stays_in_the_ellipse() {
+        let long = LongitudinalTyre {
+            slip_stiffness_n: 80_000.0,
+            friction_ratio: 1.2,
+        };
+        for m in models() {
+            for i in -40..=40 {
+                let s = i as f64 * 0.01;
+                let (fx, fy) = m.combined_force_n(0.0, s, FZ, 0.8, &long);
+                assert_eq!(fx, 0.0);
+                let pure = m.lateral_force_n(s, FZ, 0.8);
+                assert!(
+                    (fy - pure).abs() <= 1e-14 * pure.abs(),
+                    "{} {s}: {fy} {pure}",
+                    m.name()
+                );
+                let k = i as f64 * 0.005;
+                let (fx, fy) = m.combined_force_n(k, 0.0, FZ, 0.8, &long);
+                let dx = 0.8 * 1.2 * FZ;
+                let pure = dx * m.law.shape((80_000.0 * k / dx).abs()) * k.signum();
+                assert_eq!(fy, 0.0);
+                assert!(
+                    (fx - pure).abs() <= 1e-14 * pure.abs(),
+                    "{} {k}: {fx} {pure}",
+                    m.name()
+                );
+                for j in -10..=10 {
+                    let (fx, fy) = m.combined_force_n(k, j as f64 * 0.03, FZ, 0.8, &long);
+                    let e = (fx / dx).powi(2) + (fy / (0.8 * FZ)).powi(2);
+                    assert!(e <= 1.0 + 1e-12, "{} κ {k} j {j}: {e}", m.name());
+                }
+            }
+        }
     }
 
     /// Scaling onto the circle keeps the direction; measured exact here,

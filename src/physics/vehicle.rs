@@ -9,6 +9,7 @@ use rapier2d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::tyre::TyreModel;
+use super::wheel_spin::WheelSpinSpec;
 use crate::kinematics::Geometry;
 
 /// Standard gravity (m/s²), for the static normal loads.
@@ -111,6 +112,9 @@ pub struct VehicleSpec {
     pub min_slip_speed_mps: f64,
     /// Rolling-resistance coefficient (F = c_rr·F_z against the rolling direction).
     pub rolling_resistance: f64,
+    /// Wheel spin: rotating wheels with slip ratio and drive torque; `None`
+    /// (the default) applies the controller's force at the contacts.
+    pub wheel_spin: Option<WheelSpinSpec>,
 }
 
 /// Front or rear axle.
@@ -147,6 +151,15 @@ impl VehicleSpec {
         match &self.bodies {
             Bodies::Rigid(b) => b.mass_kg,
             Bodies::Articulated { front, rear, .. } => front.mass_kg + rear.mass_kg,
+        }
+    }
+
+    /// The smallest body mass per wheel it carries (kg): a quarter of the
+    /// rigid body, half of the lighter RS frame.
+    pub fn mass_per_wheel_kg(&self) -> f64 {
+        match &self.bodies {
+            Bodies::Rigid(b) => b.mass_kg / 4.0,
+            Bodies::Articulated { front, rear, .. } => front.mass_kg.min(rear.mass_kg) / 2.0,
         }
     }
 

@@ -183,6 +183,9 @@ impl WheelForce {
             fy_n: self.fy_n,
             fx_n: self.fx_n,
             steer_rad,
+            kappa: 0.0,
+            omega_radps: None,
+            torque_nm: None,
         }
     }
 }

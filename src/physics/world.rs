@@ -10,8 +10,10 @@ use rapier2d_f64::prelude::*;
 use super::driver::{interpolate, SpeedController, SpeedSpec, SteeringCommand};
 use super::sensors::read_kinematics;
 use super::terrain::Terrain;
-use super::vehicle::{Axle, Bodies, InitialState, VehicleBodies, VehicleSpec, Wheel};
+use super::tyre::relax;
+use super::vehicle::{Axle, Bodies, Drive, InitialState, VehicleBodies, VehicleSpec, Wheel};
 use super::wheel_force::{wheel_force, LoadLevers, LoadTransfer, WheelInputs, WheelState};
+use super::wheel_spin::{advance_omega, Differential, SpinContact, WheelSpinSpec};
 use crate::trace::{Kinematics, Sample, WheelSample};
 
 /// Why a run stopped early.
@@ -75,6 +77,10 @@ pub struct Vehicle {
     transfer: LoadTransfer,
     /// Each wheel's memory (relaxation), fl, fr, rl, rr.
     states: [WheelState; 4],
+    /// Wheel speeds ω (rad/s) with wheel spin, fl, fr, rl, rr; set to
+    /// rolling without slip at the first step.
+    omega_radps: [f64; 4],
+    omega_ready: bool,
     /// Masses (kg) of the bodies carrying the front and the rear axle (both
     /// the whole mass for AS and ES), for gravity on a slope.
     front_mass_kg: f64,
@@ -139,6 +145,8 @@ impl Vehicle {
         Self {
             mass_kg: spec.mass_kg(),
             states: [WheelState::default(); 4],
+            omega_radps: [0.0; 4],
+            omega_ready: false,
             front_mass_kg,
             rear_mass_kg,
             wheels,
@@ -286,39 +294,53 @@ impl Vehicle {
             rb.reset_forces(false);
             rb.reset_torques(false);
         }
-        for (i, w) in self.wheels.iter().enumerate() {
-            let handle = match w.axle {
-                Axle::Front => self.bodies.front,
-                Axle::Rear => self.bodies.rear,
-            };
-            let rb = &bodies[handle];
-            let rot = *rb.rotation();
-            let p = *rb.position() * w.local;
-            // Wheel heading = body rotation ∘ steer angle.
-            let (cd, sd) = self.steer_cs[i];
-            let surface = self.terrain.surface_at(p.x, p.y);
-            gravity[usize::from(w.axle == Axle::Rear)] += surface.gravity_mps2;
-            let fz = self.transfer.normal_load_n(w, &levers, &surface);
-            let f = wheel_force(
-                w,
-                &WheelInputs {
-                    heading: Vector::new(rot.re * cd - rot.im * sd, rot.im * cd + rot.re * sd),
-                    velocity_mps: rb.velocity_at_point(p),
-                    fz_n: fz,
-                    mu: surface.mu,
-                    drive_n: if w.driven { drive / n_driven } else { 0.0 },
-                    min_slip_speed_mps: self.spec.min_slip_speed_mps,
-                    rolling_resistance: surface
-                        .rolling_resistance
-                        .unwrap_or(self.spec.rolling_resistance),
-                    dt_s: self.dt_s,
-                },
-                &mut self.states[i],
+        if let Some(spin) = self.spec.wheel_spin {
+            self.spinning_wheel_forces(
+                bodies,
+                &spin,
+                drive,
+                speed,
+                &levers,
+                &mut wheels,
+                &mut transfer,
+                &mut total_force,
+                &mut gravity,
             );
-            total_force += f.force_n;
-            transfer.add(w.axle, rot, f.force_n);
-            wheels[i] = f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
-            bodies[handle].add_force_at_point(f.force_n, p, true);
+        } else {
+            for (i, w) in self.wheels.iter().enumerate() {
+                let handle = match w.axle {
+                    Axle::Front => self.bodies.front,
+                    Axle::Rear => self.bodies.rear,
+                };
+                let rb = &bodies[handle];
+                let rot = *rb.rotation();
+                let p = *rb.position() * w.local;
+                // Wheel heading = body rotation ∘ steer angle.
+                let (cd, sd) = self.steer_cs[i];
+                let surface = self.terrain.surface_at(p.x, p.y);
+                gravity[usize::from(w.axle == Axle::Rear)] += surface.gravity_mps2;
+                let fz = self.transfer.normal_load_n(w, &levers, &surface);
+                let f = wheel_force(
+                    w,
+                    &WheelInputs {
+                        heading: Vector::new(rot.re * cd - rot.im * sd, rot.im * cd + rot.re * sd),
+                        velocity_mps: rb.velocity_at_point(p),
+                        fz_n: fz,
+                        mu: surface.mu,
+                        drive_n: if w.driven { drive / n_driven } else { 0.0 },
+                        min_slip_speed_mps: self.spec.min_slip_speed_mps,
+                        rolling_resistance: surface
+                            .rolling_resistance
+                            .unwrap_or(self.spec.rolling_resistance),
+                        dt_s: self.dt_s,
+                    },
+                    &mut self.states[i],
+                );
+                total_force += f.force_n;
+                transfer.add(w.axle, rot, f.force_n);
+                wheels[i] = f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
+                bodies[handle].add_force_at_point(f.force_n, p, true);
+            }
         }
         self.transfer = transfer;
         if self.terrain.is_sloped() {
@@ -349,6 +371,174 @@ impl Vehicle {
             target_speed_mps: target.0,
             wheels,
         }))
+    }
+
+    /// The wheel forces with wheel spin (`physics::wheel_spin`): each
+    /// wheel's contact, the drive torque `drive_n`·r through the
+    /// differential (or, with brakes and a demand against the motion of
+    /// speed `speed_mps`, the brakes), the implicit ω update, then each
+    /// wheel's combined-slip force at its new ω, applied to its body.
+    #[allow(clippy::too_many_arguments)]
+    fn spinning_wheel_forces(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        spin: &WheelSpinSpec,
+        drive_n: f64,
+        speed_mps: f64,
+        levers: &LoadLevers,
+        wheels: &mut [WheelSample; 4],
+        transfer: &mut LoadTransfer,
+        total_force: &mut Vector,
+        gravity: &mut [Vector; 2],
+    ) {
+        let r = spin.rolling_radius_m;
+        let vmin = self.spec.min_slip_speed_mps;
+        let mut contacts = [SpinContact {
+            tyre: self.wheels[0].tyre,
+            v_long_mps: 0.0,
+            v_ref_mps: vmin,
+            slip_rad: 0.0,
+            fz_n: 0.0,
+            mu: 0.0,
+            rolling_torque_nm: 0.0,
+        }; 4];
+        let mut frames = [(Vector::ZERO, Vector::ZERO, Vector::ZERO); 4];
+        let mut patches = [None; 4];
+        for (i, w) in self.wheels.iter().enumerate() {
+            let rb = &bodies[self.body_of(w)];
+            let rot = *rb.rotation();
+            let p = *rb.position() * w.local;
+            let (cd, sd) = self.steer_cs[i];
+            let e = Vector::new(rot.re * cd - rot.im * sd, rot.im * cd + rot.re * sd);
+            let n = Vector::new(-e.y, e.x);
+            let v = rb.velocity_at_point(p);
+            let (v_long, v_lat) = (v.dot(e), v.dot(n));
+            let surface = self.terrain.surface_at(p.x, p.y);
+            gravity[usize::from(w.axle == Axle::Rear)] += surface.gravity_mps2;
+            let fz = self.transfer.normal_load_n(w, levers, &surface);
+            let v_ref = v_long.abs().max(vmin);
+            let c_rr = surface
+                .rolling_resistance
+                .unwrap_or(self.spec.rolling_resistance);
+            contacts[i] = SpinContact {
+                tyre: w.tyre,
+                v_long_mps: v_long,
+                v_ref_mps: v_ref,
+                slip_rad: v_lat.atan2(v_ref),
+                fz_n: fz,
+                mu: surface.mu,
+                rolling_torque_nm: r * c_rr * fz * (v_long / vmin).clamp(-1.0, 1.0),
+            };
+            frames[i] = (p, e, n);
+            patches[i] = surface.patch;
+        }
+        let driven = match self.spec.drive {
+            Drive::Front => 0..2,
+            Drive::Rear => 2..4,
+            Drive::All => 0..4,
+        };
+        let locked = spin.differential == Differential::Locked;
+        if !self.omega_ready {
+            // Rolling without slip; a locked shaft at its wheels' mean.
+            self.omega_radps = contacts.map(|c| c.v_long_mps / r);
+            if locked {
+                let n = driven.len() as f64;
+                let mean = driven.clone().map(|i| self.omega_radps[i]).sum::<f64>() / n;
+                for i in driven.clone() {
+                    self.omega_radps[i] = mean;
+                }
+            }
+            self.omega_ready = true;
+        }
+        // Drive torque, or the brakes for a demand against the motion.
+        let braking = spin.max_brake_torque_nm > 0.0 && drive_n * speed_mps < 0.0;
+        let torque_nm = if braking { 0.0 } else { drive_n * r };
+        let total_static: f64 = self.wheels.iter().map(|w| w.fz_static_n).sum();
+        let brakes = self.wheels.map(|w| {
+            if braking {
+                (drive_n.abs() * r * w.fz_static_n / total_static).min(spin.max_brake_torque_nm)
+            } else {
+                0.0
+            }
+        });
+        let previous = self.omega_radps;
+        let dt = self.dt_s;
+        let per_driven = torque_nm / driven.len() as f64;
+        let mut drives = [0.0; 4];
+        for i in driven.clone() {
+            drives[i] = per_driven;
+        }
+        if locked {
+            let group = &contacts[driven.clone()];
+            let brake: f64 = brakes[driven.clone()].iter().sum();
+            let w = advance_omega(group, spin, previous[driven.start], torque_nm, brake, dt);
+            for i in driven.clone() {
+                self.omega_radps[i] = w;
+            }
+        }
+        for i in 0..4 {
+            if !(locked && driven.contains(&i)) {
+                self.omega_radps[i] = advance_omega(
+                    &contacts[i..=i],
+                    spin,
+                    previous[i],
+                    drives[i],
+                    brakes[i],
+                    dt,
+                );
+            }
+        }
+        for (i, w) in self.wheels.iter().enumerate() {
+            let c = &contacts[i];
+            let omega = self.omega_radps[i];
+            let (fx, mut fy) = c.force_n(omega, spin);
+            let sigma = w.tyre.relaxation_length_m;
+            if sigma > 0.0 {
+                fy = relax(self.states[i].fy_lagged_n, fy, sigma, c.v_ref_mps, dt);
+                self.states[i].fy_lagged_n = fy;
+                // The lagged force back inside the ellipse, F_x kept (it
+                // balances the wheel's torque).
+                let (dx, dy) = (c.mu * spin.tyre.friction_ratio * c.fz_n, c.mu * c.fz_n);
+                let room = (1.0 - (fx / dx).powi(2)).max(0.0).sqrt() * dy;
+                fy = fy.clamp(-room, room);
+            }
+            let (p, e, n) = frames[i];
+            let force = e * fx + n * fy;
+            let handle = self.body_of(w);
+            let rot = *bodies[handle].rotation();
+            *total_force += force;
+            transfer.add(w.axle, rot, force);
+            // The torque the driveline gave this wheel: its own balance
+            // I Δω/dt = T − τ_rr − r F_x on a locked shaft (no brakes while
+            // it drives), the split share otherwise.
+            let shaft =
+                spin.inertia_kgm2 * (omega - previous[i]) / dt + c.rolling_torque_nm + r * fx;
+            wheels[i] = WheelSample {
+                slip_rad: -c.slip_rad,
+                fz_n: c.fz_n,
+                mu: c.mu,
+                patch: patches[i],
+                fy_n: fy,
+                fx_n: fx,
+                steer_rad: self.steer_rad[i],
+                kappa: c.kappa(omega, r),
+                omega_radps: Some(omega),
+                torque_nm: Some(if locked && driven.contains(&i) && !braking {
+                    shaft
+                } else {
+                    drives[i]
+                }),
+            };
+            bodies[handle].add_force_at_point(force, p, true);
+        }
+    }
+
+    /// The body that carries wheel `w`.
+    fn body_of(&self, w: &Wheel) -> RigidBodyHandle {
+        match w.axle {
+            Axle::Front => self.bodies.front,
+            Axle::Rear => self.bodies.rear,
+        }
     }
 
     /// Moves the vehicle's clock on after the world has stepped.

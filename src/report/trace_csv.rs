@@ -142,6 +142,18 @@ pub const WHEEL_COLUMNS: &[WheelColumn] = &[
                 .map_or_else(|| "ground".to_string(), |p| names[p].clone())
         },
     },
+    WheelColumn {
+        suffix: "kappa",
+        cell: |w, _| num(w.kappa),
+    },
+    WheelColumn {
+        suffix: "omega_radps",
+        cell: |w, _| w.omega_radps.map_or_else(String::new, num),
+    },
+    WheelColumn {
+        suffix: "torque_nm",
+        cell: |w, _| w.torque_nm.map_or_else(String::new, num),
+    },
 ];
 
 /// Model prefixes of the analysis columns.

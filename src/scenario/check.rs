@@ -64,6 +64,21 @@ pub const STEERING_RATE_DEGPS: Range = Range::above(0.0, 360.0, " deg/s");
 pub const MIN_SLIP_SPEED_MPS: Range = Range::closed(0.01, 5.0, " m/s");
 /// Rolling-resistance coefficient.
 pub const ROLLING_RESISTANCE: Range = Range::closed(0.0, 0.5, "");
+/// Spin inertia of one wheel with its driveline share: above zero (a
+/// massless wheel has no rotation to integrate), up to 1e5 kg·m² (a mining
+/// truck's wheel is ~1e4).
+pub const WHEEL_INERTIA_KGM2: Range = Range::above(0.0, 1.0e5, " kg·m²");
+/// Rolling radius: above zero (κ and the torque need it), up to 2.5 m (the
+/// largest earthmover tyres are ~2 m).
+pub const ROLLING_RADIUS_M: Range = Range::above(0.0, 2.5, " m");
+/// Longitudinal slip stiffness C_κ per tyre: above zero, at most 1e8 N
+/// (~15–30 F_z for road tyres, Pacejka 2006, §1.3).
+pub const LONGITUDINAL_STIFFNESS_N: Range = Range::above(0.0, 1.0e8, " N");
+/// μ_x/μ_y: measured tyres lie within 0.8–1.3; beyond [0.5, 2] the ellipse
+/// is not a tyre's.
+pub const FRICTION_RATIO: Range = Range::closed(0.5, 2.0, "");
+/// Brake torque per wheel: 0 (no brakes) up to 1e6 N·m.
+pub const BRAKE_TORQUE_NM: Range = Range::closed(0.0, 1.0e6, " N·m");
 /// Friction coefficient.
 pub const MU: Range = Range::above(0.0, 2.0, "");
 /// A patch's grade or cross-slope: steeper than 60° (tan 60° = 1.73) no
@@ -312,6 +327,33 @@ fn check_vehicle(c: &mut Checker, v: &VehicleFile) {
         v.rolling_resistance,
         ROLLING_RESISTANCE,
     );
+    if let Some(w) = &v.wheels {
+        c.check(
+            "vehicle.wheels.inertia_kgm2",
+            w.inertia_kgm2,
+            WHEEL_INERTIA_KGM2,
+        );
+        c.check(
+            "vehicle.wheels.rolling_radius_m",
+            w.rolling_radius_m,
+            ROLLING_RADIUS_M,
+        );
+        c.check(
+            "vehicle.wheels.longitudinal_stiffness_n",
+            w.longitudinal_stiffness_n,
+            LONGITUDINAL_STIFFNESS_N,
+        );
+        c.check(
+            "vehicle.wheels.longitudinal_friction_ratio",
+            w.longitudinal_friction_ratio,
+            FRICTION_RATIO,
+        );
+        c.check(
+            "vehicle.wheels.max_brake_torque_nm",
+            w.max_brake_torque_nm,
+            BRAKE_TORQUE_NM,
+        );
+    }
 }
 
 fn check_tyre(c: &mut Checker, path: &str, t: &TyreFile) {

@@ -9,6 +9,7 @@ use crate::kinematics::Geometry;
 use crate::physics::driver::{PathSpec, SpeedSpec};
 use crate::physics::terrain::PatchShape;
 use crate::physics::vehicle::{ArticulationSpec, BodySpec, Drive};
+use crate::physics::wheel_spin::Differential;
 use crate::physics::Guard;
 
 /// A scenario as written in its file.
@@ -80,6 +81,12 @@ mod defaults {
     }
     pub fn modes() -> usize {
         32
+    }
+    pub fn one() -> f64 {
+        1.0
+    }
+    pub fn differential() -> crate::physics::wheel_spin::Differential {
+        crate::physics::wheel_spin::Differential::Open
     }
 }
 
@@ -219,6 +226,32 @@ pub struct VehicleFile {
     /// Rolling-resistance coefficient (F = c_rr·F_z against the rolling direction), default 0.
     #[serde(default)]
     pub rolling_resistance: f64,
+    /// Wheel spin (rotating wheels, slip ratio, drive torque); default none:
+    /// the controller's force acts at the contacts.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wheels: Option<WheelsFile>,
+}
+
+/// The wheels' rotation as written (`physics::wheel_spin`), the same for
+/// all four wheels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WheelsFile {
+    /// Spin inertia of one wheel with its share of the driveline (kg·m²).
+    pub inertia_kgm2: f64,
+    /// Rolling radius (m).
+    pub rolling_radius_m: f64,
+    /// Longitudinal slip stiffness C_κ of each tyre (N per unit slip ratio).
+    pub longitudinal_stiffness_n: f64,
+    /// μ_x/μ_y, the longitudinal over the lateral friction, default 1.
+    #[serde(default = "defaults::one")]
+    pub longitudinal_friction_ratio: f64,
+    /// Open or Locked, default Open.
+    #[serde(default = "defaults::differential")]
+    pub differential: Differential,
+    /// Largest brake torque per wheel (N·m), default 0: the motor brakes.
+    #[serde(default)]
+    pub max_brake_torque_nm: f64,
 }
 
 /// A terrain patch as written in the file.

@@ -18,8 +18,9 @@ pub use range::Range;
 use crate::physics::driver::{SpeedSpec, SteeringSpec};
 use crate::physics::rough_floor::RoughFloorSpec;
 use crate::physics::terrain::{PatchSpec, Terrain};
-use crate::physics::tyre::{ForceLaw, StiffnessLaw, TyreModel};
+use crate::physics::tyre::{ForceLaw, LongitudinalTyre, StiffnessLaw, TyreModel};
 use crate::physics::vehicle::{Bodies, BodySpec, VehicleSpec};
+use crate::physics::wheel_spin::WheelSpinSpec;
 use crate::physics::Guard;
 use file::{SteeringFile, TyreFile, VehicleFile, DEFAULT_PEAK_LOAD_RATIO};
 use locate::FieldPositions;
@@ -193,6 +194,22 @@ impl Scenario {
                 ),
             });
         }
+        // With wheel spin, the explicit body against the implicit wheel
+        // (`physics::wheel_spin`): stable below 2/((C_κ/v_min)(1/m' − r²/I)).
+        if let Some(w) = &s.vehicle.wheel_spin {
+            let per_wheel = s.vehicle.mass_per_wheel_kg();
+            let bound = w.max_stable_dt_s(per_wheel, s.vehicle.min_slip_speed_mps);
+            if s.file.dt_s >= bound {
+                return Err(Violation {
+                    path: "dt_s".into(),
+                    message: format!(
+                        "dt_s = {} is too large for stable wheel spin: valid range {}, the upper bound 2/((C_κ/v_min)(1/m' − r²/I)) with m' the body mass per wheel; the wheel's equivalent mass I/r² is above m' (raise vehicle.wheels.inertia_kgm2 or lower dt_s)",
+                        s.file.dt_s,
+                        Range::closed(check::DT_S.lo, (bound * 1e6).floor() / 1e6, " s")
+                    ),
+                });
+            }
+        }
         Ok(s)
     }
 
@@ -351,6 +368,16 @@ fn vehicle(v: &VehicleFile) -> VehicleSpec {
         steering_rate_radps: v.steering_rate_degps.to_radians(),
         min_slip_speed_mps: v.min_slip_speed_mps,
         rolling_resistance: v.rolling_resistance,
+        wheel_spin: v.wheels.as_ref().map(|w| WheelSpinSpec {
+            inertia_kgm2: w.inertia_kgm2,
+            rolling_radius_m: w.rolling_radius_m,
+            tyre: LongitudinalTyre {
+                slip_stiffness_n: w.longitudinal_stiffness_n,
+                friction_ratio: w.longitudinal_friction_ratio,
+            },
+            differential: w.differential,
+            max_brake_torque_nm: w.max_brake_torque_nm,
+        }),
     }
 }
 
