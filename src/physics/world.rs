@@ -70,6 +70,9 @@ pub struct Vehicle {
     speed: SpeedSpec,
     controller: SpeedController,
     mass_kg: f64,
+    /// The mass the speed controller accelerates (kg): the vehicle's, plus
+    /// the wheels' rotation 4 I/r² with wheel spin.
+    controlled_mass_kg: f64,
     /// Steering actuator angle (rad) and rate (rad/s).
     gamma_rad: f64,
     gamma_rate_radps: f64,
@@ -142,8 +145,14 @@ impl Vehicle {
             Bodies::Rigid(b) => (b.mass_kg, b.mass_kg),
             Bodies::Articulated { front, rear, .. } => (front.mass_kg, rear.mass_kg),
         };
+        // With wheel spin the drive also accelerates the wheels' rotation:
+        // the controller's mass is the translational equivalent m + 4 I/r².
+        let spin_mass_kg = spec.wheel_spin.map_or(0.0, |w| {
+            4.0 * w.inertia_kgm2 / (w.rolling_radius_m * w.rolling_radius_m)
+        });
         Self {
             mass_kg: spec.mass_kg(),
+            controlled_mass_kg: spec.mass_kg() + spin_mass_kg,
             states: [WheelState::default(); 4],
             omega_radps: [0.0; 4],
             omega_ready: false,
@@ -266,7 +275,7 @@ impl Vehicle {
         let drive = self.controller.force_n(
             target,
             speed,
-            self.mass_kg,
+            self.controlled_mass_kg,
             self.spec.max_drive_force_n,
             self.dt_s,
         );

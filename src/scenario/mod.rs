@@ -203,7 +203,7 @@ impl Scenario {
                 return Err(Violation {
                     path: "dt_s".into(),
                     message: format!(
-                        "dt_s = {} is too large for stable wheel spin: valid range {}, the upper bound 2/((C_κ/v_min)(1/m' − r²/I)) with m' the body mass per wheel; the wheel's equivalent mass I/r² is above m' (raise vehicle.wheels.inertia_kgm2 or lower dt_s)",
+                        "dt_s = {} is too large for stable wheel spin: valid range {}, the upper bound 2/((C_κ/v_min)(1/m' − r²/I)) with m' the body mass per wheel; the wheel's equivalent mass I/r² is above m' (lower vehicle.wheels.inertia_kgm2 below m'·r² or lower dt_s)",
                         s.file.dt_s,
                         Range::closed(check::DT_S.lo, (bound * 1e6).floor() / 1e6, " s")
                     ),
