@@ -3,7 +3,8 @@
 //! 10 ms output at dt = 1 ms), world construction excluded, as steps/s.
 //! Then each wheel–ground option on the Ackermann turn: constant-C_α
 //! linear tyres (the baseline), load-sensitive ones (the committed file),
-//! relaxation length, a sloped patch under the whole turn, a rough floor.
+//! relaxation length, a sloped patch under the whole turn, a rough floor,
+//! wheel spin (open and locked differential) on the baseline's tyres.
 
 use std::path::Path;
 
@@ -52,7 +53,8 @@ fn step_loop(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron");
     let base = cosim::scenario::load(&path).expect("committed scenarios are valid");
     let constant = "Linear(cornering_stiffness_n_per_rad: 7850.0)";
-    let options: [(&str, &Edit); 4] = [
+    let spin = "(inertia_kgm2: 0.5, rolling_radius_m: 0.25, longitudinal_stiffness_n: 20000.0)";
+    let options: [(&str, &Edit); 6] = [
         ("option_constant_c", &|f| {
             f.vehicle.front_tyre = ron_value(constant).unwrap();
             f.vehicle.rear_tyre = ron_value(constant).unwrap();
@@ -67,6 +69,19 @@ fn step_loop(c: &mut Criterion) {
                 "[(name: \"bank\", mu: 0.8, shape: Circle(radius_m: 50.0), grade_deg: 3.0, cross_slope_deg: 2.0, rolling_resistance: 0.02)]",
             )
             .unwrap();
+        }),
+        // Wheel spin on the baseline's constant-C_α linear tyres, open and
+        // locked (the cost of the ω update: a bracketed root per wheel).
+        ("option_wheel_spin", &|f| {
+            f.vehicle.front_tyre = ron_value(constant).unwrap();
+            f.vehicle.rear_tyre = ron_value(constant).unwrap();
+            f.vehicle.wheels = Some(ron_value(spin).unwrap());
+        }),
+        ("option_wheel_spin_locked", &|f| {
+            f.vehicle.front_tyre = ron_value(constant).unwrap();
+            f.vehicle.rear_tyre = ron_value(constant).unwrap();
+            f.vehicle.wheels =
+                Some(ron_value(&spin.replace(")", ", differential: Locked)")).unwrap());
         }),
         ("option_rough_floor", &|f| {
             f.terrain.rough_floor = Some(

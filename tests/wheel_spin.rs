@@ -26,6 +26,7 @@ const R_W: f64 = 0.3;
 
 /// The car on a straight from rest towards `target_mps`, `drive` and
 /// `wheels` (the RON `wheels:` value), `patches` a RON list, over `duration`.
+#[allow(clippy::too_many_arguments)] // one scenario knob each, named at the call
 fn straight(
     drive: &str,
     wheels: &str,

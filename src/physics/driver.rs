@@ -258,6 +258,10 @@ impl SteeringCommand {
 /// velocity, with the sign of its component along the rear wheel direction
 /// (negative reversing): in a steady turn V equals the target, not
 /// V cos α (the component along the wheels).
+///
+/// With wheel spin (`super::wheel_spin`) the same law commands a torque:
+/// the step loop applies F·r through the differential, with the mass the
+/// translational equivalent m + 4 I/r² of the vehicle and its wheels.
 #[derive(Debug, Clone)]
 pub struct SpeedController {
     /// Proportional gain (1/s), default 2.

@@ -32,7 +32,9 @@
 //!
 //! solved exactly (to 1e-12 relative) for the scalar ω' in the bracket
 //! ω + dt (T − τ_rr ∓ r ΣD_x)/I, where |F_x| ≤ D_x = μ_x F_z guarantees a sign
-//! change, by the Illinois variant of regula falsi; a brake torque is a
+//! change: first a Newton step from ω with the linear-range slope
+//! I + dt r² ΣC_κ/v̄ (the root itself while the tyres are linear), then, if
+//! that leaves a residual, the Illinois variant of regula falsi; a brake torque is a
 //! Coulomb friction on ω and holds ω' = 0 when g changes sign across 0. The
 //! tyre force over the step is F_x(κ(ω')). The wheel's own mode is then
 //! unconditionally stable and monotone.
@@ -164,10 +166,35 @@ pub fn advance_omega(
         let fx: f64 = contacts.iter().map(|c| c.force_n(w, spec).0).sum();
         inertia * (w - omega_radps) - dt_s * (net - brake_sign * brake_nm - r * fx)
     };
+    // The linear-range slope of g, I + dt r² ΣC_κ/v̄: a Newton step from ω
+    // with it is the root while the tyres stay linear (most steps).
+    let slope = inertia
+        + dt_s
+            * r
+            * r
+            * contacts
+                .iter()
+                .map(|c| spec.tyre.slip_stiffness_n / c.v_ref_mps)
+                .sum::<f64>();
     let solve = |brake_sign: f64| {
         let base = omega_radps + dt_s * (net - brake_sign * brake_nm) / inertia;
         let half = dt_s * r * peak / inertia;
-        illinois(|w| g(w, brake_sign), base - half, base + half)
+        let (mut lo, mut hi) = (base - half, base + half);
+        let tiny = 1e-13 * dt_s * (net.abs() + brake_nm + r * peak);
+        let g0 = g(omega_radps, brake_sign);
+        let w1 = (omega_radps - g0 / slope).clamp(lo, hi);
+        let g1 = g(w1, brake_sign);
+        if g1.abs() <= tiny {
+            return w1;
+        }
+        for (w, gw) in [(omega_radps, g0), (w1, g1)] {
+            if gw < 0.0 && w > lo {
+                lo = w;
+            } else if gw > 0.0 && w < hi {
+                hi = w;
+            }
+        }
+        illinois(|w| g(w, brake_sign), lo.min(hi), hi.max(lo))
     };
     if brake_nm > 0.0 {
         // g jumps up by 2 dt T_brake across ω' = 0: the brake holds the

@@ -1,8 +1,10 @@
 //! The step loop: one rapier world, one vehicle, tyre forces from the terrain.
 //!
-//! Each step: read the sensors, let the driver command γ and a drive force,
-//! compute every wheel's force from its own contact-point velocity and the μ
-//! under it, apply the forces to the rapier bodies, and let rapier integrate.
+//! Each step: read the sensors, let the driver command γ and a drive force
+//! (a drive torque with wheel spin, advancing each wheel's ω implicitly:
+//! `super::wheel_spin`), compute every wheel's force from its own
+//! contact-point velocity and the μ under it, apply the forces to the rapier
+//! bodies, and let rapier integrate.
 //! The forces are held over the step (rapier's sub-steps included).
 
 use rapier2d_f64::prelude::*;
