@@ -209,13 +209,14 @@ impl Scenario {
             let per_wheel = s.vehicle.mass_per_wheel_kg();
             let bound = w.max_stable_dt_s(per_wheel, s.vehicle.min_slip_speed_mps);
             if s.file.dt_s >= bound {
+                let valid = Range::closed(check::DT_S.lo, (bound * 1e6).floor() / 1e6, " s");
                 return Err(Violation {
                     path: "dt_s".into(),
                     message: format!(
-                        "dt_s = {} is too large for stable wheel spin: valid range {}, the upper bound 2/((C_κ/v_min)(1/m' − r²/I)) with m' the body mass per wheel; the wheel's equivalent mass I/r² is above m' (lower vehicle.wheels.inertia_kgm2 below m'·r² or lower dt_s)",
+                        "dt_s = {} is too large for stable wheel spin: valid range {valid}, the upper bound 2/((C_κ/v_min)(1/m' − r²/I)) with m' the body mass per wheel; the wheel's equivalent mass I/r² is above m' (lower vehicle.wheels.inertia_kgm2 below m'·r² or lower dt_s)",
                         s.file.dt_s,
-                        Range::closed(check::DT_S.lo, (bound * 1e6).floor() / 1e6, " s")
                     ),
+                    valid_range: Some(valid.to_string()),
                 });
             }
         }
