@@ -11,7 +11,9 @@ pub fn num(x: f64) -> String {
         // Round to 1e-9 (absolute, in the column's unit) first so that sums
         // of many f64 terms print the same on every run and the files stay
         // readable.
-        format!("{}", (x * 1e9).round() / 1e9)
+        let rounded = (x * 1e9).round() / 1e9;
+        // Beyond 1.8e299 the scaling overflows: write the value itself.
+        format!("{}", if rounded.is_finite() { rounded } else { x })
     } else {
         String::new()
     }
@@ -94,6 +96,7 @@ mod tests {
         assert_eq!(opt(None), "");
         assert_eq!(num(0.1 + 0.2), "0.3");
         assert_eq!(fixed(f64::NAN, 2), "—");
+        assert!(!num(1e300).contains("inf") && !num(-f64::MAX).contains("inf"));
     }
 
     #[test]

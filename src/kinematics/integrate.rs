@@ -114,6 +114,16 @@ impl DeadReckoner {
     }
 }
 
+/// The model is singular on the interval that starts at sample `sample`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("at sample {sample}: {source}")]
+pub struct AtSample {
+    /// Index of the interval's first sample.
+    pub sample: usize,
+    /// Why.
+    pub source: super::KinematicsError,
+}
+
 /// Integrates `samples` from `start`; returns one pose per sample, the first
 /// being `start`. Errors with the failing sample's index where the model is
 /// singular.
@@ -122,12 +132,17 @@ pub fn dead_reckon(
     mode: SlipMode,
     start: Pose,
     samples: &[InputSample],
-) -> std::result::Result<Vec<Pose>, (usize, super::KinematicsError)> {
+) -> std::result::Result<Vec<Pose>, AtSample> {
     let mut reckoner = DeadReckoner::new(*geometry, mode, start);
     samples
         .iter()
         .enumerate()
-        .map(|(i, s)| reckoner.push(*s).map_err(|e| (i.saturating_sub(1), e)))
+        .map(|(i, s)| {
+            reckoner.push(*s).map_err(|source| AtSample {
+                sample: i.saturating_sub(1),
+                source,
+            })
+        })
         .collect()
 }
 

@@ -2,7 +2,7 @@
 //!
 //! The state is the pose of the rear-axle midpoint (x_r, y_r) and the heading
 //! θ of the body that carries the rear axle. With the slip angles measured as
-//! in DESIGN.md (α = rear wheel direction − direction of the rear-axle-midpoint
+//! in README, Conventions (α = rear wheel direction − direction of the rear-axle-midpoint
 //! velocity, β likewise at the front axle), eq. (1), (3) and (5) are exact
 //! rigid-body kinematics, not approximations:
 //!

@@ -1,4 +1,4 @@
-//! What the vehicle's sensors read, with the paper's definitions (DESIGN.md):
+//! What the vehicle's sensors read, with the paper's definitions (README, Conventions):
 //!
 //! * θ: heading of the body carrying the rear axle; (x, y): rear-axle midpoint.
 //! * V: speed of the rear-axle midpoint.

@@ -60,6 +60,17 @@ pub struct RankPlan {
     pub command: String,
 }
 
+/// Why a geometry has no result at an operating point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Skipped {
+    /// The rebuilt scenario fails its check (a radius beyond the steering lock).
+    #[error("not run: {0}")]
+    NotRun(#[from] crate::scenario::Violation),
+    /// The run diverged or its analysis met a singular point.
+    #[error("failed: {0}")]
+    Failed(String),
+}
+
 /// One geometry at one operating point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RankRow {
@@ -69,8 +80,8 @@ pub struct RankRow {
     pub radius_m: f64,
     /// Commanded speed (m/s).
     pub speed_mps: f64,
-    /// The run's summary, or why it could not run (unreachable radius, divergence).
-    pub outcome: std::result::Result<Summary, String>,
+    /// The run's summary, or why it could not run.
+    pub outcome: std::result::Result<Summary, Skipped>,
 }
 
 impl RankRow {
@@ -235,11 +246,11 @@ pub fn rank(plan: &RankPlan, done: &(dyn Fn() + Sync)) -> Vec<RankRow> {
                 radius_m,
                 speed_mps,
                 outcome: matched_scenario(plan, kind, radius_m, speed_mps)
-                    .map_err(|v| format!("not run: {v}"))
+                    .map_err(Skipped::from)
                     .and_then(|s| {
                         run_and_analyse(&s)
                             .map(|o| o.summary)
-                            .map_err(|e| format!("failed: {e}"))
+                            .map_err(|e| Skipped::Failed(e.to_string()))
                     }),
             };
             done();
@@ -275,7 +286,11 @@ fn csv_row(r: &RankRow) -> Vec<String> {
         opt(s.and_then(|s| s.per_measured)),
         opt(r.dead_reckoning_error_per_100m_m()),
         opt(s.map(|s| s.steering_deg)),
-        r.outcome.as_ref().err().cloned().unwrap_or_default(),
+        r.outcome
+            .as_ref()
+            .err()
+            .map(ToString::to_string)
+            .unwrap_or_default(),
     ]
 }
 
@@ -428,7 +443,11 @@ fn markdown(plan: &RankPlan, rows: &[RankRow]) -> String {
                 f(s.map(|s| s.beta_mean_deg), 4),
                 f(s.and_then(|s| s.per_measured), 5),
                 f(r.dead_reckoning_error_per_100m_m(), 3),
-                r.outcome.as_ref().err().cloned().unwrap_or_default(),
+                r.outcome
+                    .as_ref()
+                    .err()
+                    .map(ToString::to_string)
+                    .unwrap_or_default(),
             ]
         })
         .collect();

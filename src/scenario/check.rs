@@ -16,6 +16,9 @@ pub const DURATION_S: Range = Range::above(0.0, 86_400.0, " s");
 pub const DT_S: Range = Range::closed(1e-5, 0.05, " s");
 /// Most steps of one run (duration_s / dt_s): a day at 1 ms is 8.64e7.
 pub const MAX_STEPS: f64 = 1e8;
+/// Most trace rows of one run (duration_s / output_interval_s): a day at
+/// 50 ms is 1.7e6 rows, about 1 GB of trace.csv.
+pub const MAX_ROWS: f64 = 2e6;
 /// rapier sub-steps per step.
 pub const SUBSTEPS: Range = Range::closed(1.0, 16.0, "");
 /// Wheelbase of AS and ES.
@@ -196,6 +199,21 @@ pub(super) fn violations(f: &ScenarioFile) -> Vec<Violation> {
                     readable(f.duration_s),
                     readable(f.dt_s),
                     if steps >= 1.0 { format!("{steps:.0}") } else { readable(steps) }
+                ),
+                valid,
+            );
+        }
+    }
+    if DURATION_S.contains(f.duration_s) && f.output_interval_s > 0.0 {
+        let rows = f.duration_s / f.output_interval_s;
+        if rows.is_finite() && rows > MAX_ROWS {
+            let valid = format!("[1, {MAX_ROWS}] rows");
+            c.fail_range(
+                "output_interval_s",
+                format!(
+                    "duration_s / output_interval_s = {} / {} = {rows:.0} rows is outside its valid range {valid} (raise output_interval_s or shorten duration_s)",
+                    readable(f.duration_s),
+                    readable(f.output_interval_s),
                 ),
                 valid,
             );
@@ -508,7 +526,7 @@ fn check_driver(c: &mut Checker, f: &ScenarioFile) {
     let within_lock = |c: &mut Checker, path: &str, g_deg: f64| {
         if !(g_deg.is_finite() && g_deg.abs() <= lock) {
             let valid = format!("[-{lock}, {lock}] deg");
-            c.fail_range(path, format!("{path} = {g_deg} deg is beyond the steering lock: valid range {valid} (vehicle.max_steering_deg)"), valid);
+            c.fail_range(path, format!("{path} = {} deg is beyond the steering lock: valid range {valid} (vehicle.max_steering_deg)", readable(g_deg)), valid);
         }
     };
     let times = |c: &mut Checker, path: &str, pts: &[(f64, f64)]| {
@@ -527,7 +545,10 @@ fn check_driver(c: &mut Checker, f: &ScenarioFile) {
                 let valid = "0.1 m <= |R| <= 1e5 m".to_string();
                 c.fail_range(
                     "driver.steering",
-                    format!("driver.steering radius = {r} m is outside its valid range {valid}"),
+                    format!(
+                        "driver.steering radius = {} m is outside its valid range {valid}",
+                        readable(*r)
+                    ),
                     valid,
                 );
             } else {
