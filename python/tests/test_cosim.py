@@ -194,8 +194,8 @@ def test_a_bad_dict_names_the_field():
     with pytest.raises(cosim.ScenarioError, match="finite"):
         cosim.run(scenario)
     del scenario["terrain"]["patches"][1]["mu"]
-    scenario["vehicle"]["wheels"] = 6
-    with pytest.raises(cosim.ScenarioError, match="unknown field `wheels`"):
+    scenario["vehicle"]["axles"] = 6
+    with pytest.raises(cosim.ScenarioError, match="unknown field `axles`"):
         cosim.run(scenario)
 
 
