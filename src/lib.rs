@@ -22,6 +22,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod error;
+pub mod estimate;
 pub mod format;
 pub mod kinematics;
 pub mod log;

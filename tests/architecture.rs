@@ -14,9 +14,10 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("format", &[]),
     ("kinematics", &[]),
     ("trace", &[]),
+    ("estimate", &["kinematics", "trace"]),
     ("physics", &["kinematics", "trace"]),
-    ("analysis", &["kinematics", "trace"]),
-    ("scenario", &["kinematics", "physics"]),
+    ("analysis", &["estimate", "kinematics", "trace"]),
+    ("scenario", &["estimate", "kinematics", "physics"]),
     ("log", &["kinematics", "scenario", "trace"]),
     (
         "error",
@@ -27,6 +28,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         &[
             "analysis",
             "error",
+            "estimate",
             "format",
             "kinematics",
             "scenario",
@@ -38,6 +40,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         &[
             "analysis",
             "error",
+            "estimate",
             "format",
             "kinematics",
             "physics",

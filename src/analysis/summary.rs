@@ -54,6 +54,8 @@ pub struct Summary {
     pub percentage_final_error_m: Option<f64>,
     /// Maximum percentage-model error (m).
     pub percentage_max_error_m: Option<f64>,
+    /// The slip estimator's summary, if the scenario has an estimator.
+    pub estimate: Option<crate::estimate::EstimateSummary>,
 }
 
 impl Summary {
@@ -87,6 +89,7 @@ impl Summary {
             ideal_max_error_m: p.ideal.max_error_m,
             percentage_final_error_m: p.percentage.as_ref().map(|m| m.final_error_m()),
             percentage_max_error_m: p.percentage.as_ref().map(|m| m.max_error_m),
+            estimate: None,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! ([`run_and_analyse`]), or streamed to its result folder in one physics
 //! pass ([`run_to_folder`]).
 
-use std::io::{Read, Write};
+use std::io::{BufRead, Read, Write};
 use std::path::{Path, PathBuf};
 
 use super::simulate::{patch_names, simulate, simulate_each, simulate_while, PartialRun};
@@ -10,6 +10,7 @@ use crate::analysis::{
     Analyser, Analysis, AnalysisError, MeasuredPoints, PercentageInput, Summary,
 };
 use crate::error::IoContext;
+use crate::estimate::{Estimate, Estimator};
 use crate::report::output::StagedDir;
 use crate::report::{run_folder, trace_csv};
 use crate::scenario::Scenario;
@@ -127,19 +128,25 @@ pub fn run_to_folder_watched(
     watch: &mut dyn FnMut(f64) -> bool,
 ) -> Result<(PathBuf, Summary)> {
     let stage = StagedDir::new(out_dir, s.name())?;
-    let spill = Spill::create(&stage)?;
+    let spill = Spill::create(&stage, s.estimator().is_some())?;
     let names = patch_names(s);
     let total = (s.steps() / s.output_stride() + 2) as usize;
     let thin = total.div_ceil(PLOT_SAMPLES).max(1);
     let mut first = analyser(s);
     let mut spill = spill;
+    let mut estimator = s
+        .estimator()
+        .map(|e| Estimator::new(e, s.sample_interval_s()));
     let mut failure: Option<Error> = None;
     let mut index = 0usize;
     let physics = simulate_while(s, |x| {
         let step = first
             .push(&x, index.is_multiple_of(thin))
             .map_err(Error::from)
-            .and_then(|points| spill.push(&x, &names, &points));
+            .and_then(|points| {
+                let est = estimator.as_mut().map(|e| e.push(&x));
+                spill.push(&x, &names, &points, est.as_ref())
+            });
         if let Err(e) = step {
             failure = Some(e);
             return false;
@@ -164,9 +171,12 @@ pub fn run_to_folder_watched(
     let mut second = first.percentages();
     let path = stage.path("trace.csv");
     let mut out = std::io::BufWriter::new(std::fs::File::create(&path).at(&path)?);
-    out.write_all(csv_line(&trace_csv::header(true)).as_bytes())
-        .at(&path)?;
-    spill.replay(|row, input| {
+    let mut header = trace_csv::header(true);
+    if estimator.is_some() {
+        header.extend(trace_csv::ESTIMATE_COLUMNS.iter().map(|c| c.name.to_string()));
+    }
+    out.write_all(csv_line(&header).as_bytes()).at(&path)?;
+    spill.replay(|row, input, est| {
         let cells = match second.push(input)? {
             Some(p) => crate::format::row(trace_csv::MODEL_COLUMNS, &p),
             None => vec![String::new(); trace_csv::MODEL_COLUMNS.len()],
@@ -176,13 +186,18 @@ pub fn run_to_folder_watched(
             out.write_all(b",").at(&path)?;
             out.write_all(c.as_bytes()).at(&path)?;
         }
+        if let Some(est) = est {
+            out.write_all(b",").at(&path)?;
+            out.write_all(est).at(&path)?;
+        }
         out.write_all(b"\n").at(&path)
     })?;
     out.flush().at(&path)?;
     drop(out);
     let (analysis, kept) = second.finish();
     let duration = kept.last().map_or(0.0, |x| x.t_s);
-    let summary = summarise(s, &analysis, duration);
+    let mut summary = summarise(s, &analysis, duration);
+    summary.estimate = estimator.as_ref().map(Estimator::summary);
     let trace = Trace {
         samples: kept,
         patch_names: names,
@@ -207,13 +222,23 @@ struct Spill {
     inputs_path: PathBuf,
     rows: std::io::BufWriter<std::fs::File>,
     inputs: std::io::BufWriter<std::fs::File>,
+    /// The estimator's cells of each row, one line a sample (only with an estimator).
+    estimates: Option<(PathBuf, std::io::BufWriter<std::fs::File>)>,
 }
 
 impl Spill {
-    fn create(stage: &StagedDir) -> Result<Self> {
+    fn create(stage: &StagedDir, with_estimates: bool) -> Result<Self> {
         let rows_path = stage.path(".rows.spill");
         let inputs_path = stage.path(".inputs.spill");
+        let estimates = if with_estimates {
+            let p = stage.path(".estimates.spill");
+            let w = std::io::BufWriter::new(std::fs::File::create(&p).at(&p)?);
+            Some((p, w))
+        } else {
+            None
+        };
         Ok(Self {
+            estimates,
             rows: std::io::BufWriter::new(std::fs::File::create(&rows_path).at(&rows_path)?),
             inputs: std::io::BufWriter::new(std::fs::File::create(&inputs_path).at(&inputs_path)?),
             rows_path,
@@ -222,7 +247,17 @@ impl Spill {
     }
 
     /// Spills sample `x` with the replay and ideal points.
-    fn push(&mut self, x: &Sample, names: &[String], points: &MeasuredPoints) -> Result<()> {
+    fn push(
+        &mut self,
+        x: &Sample,
+        names: &[String],
+        points: &MeasuredPoints,
+        estimate: Option<&Option<Estimate>>,
+    ) -> Result<()> {
+        if let (Some((p, w)), Some(e)) = (self.estimates.as_mut(), estimate) {
+            w.write_all(csv_line(&trace_csv::estimate_cells(e.as_ref())).as_bytes())
+                .at(p)?;
+        }
         let mut cells = trace_csv::row(x, names, None);
         for p in [points.replay, points.ideal] {
             cells.extend(crate::format::row(trace_csv::MODEL_COLUMNS, &p));
@@ -252,13 +287,26 @@ impl Spill {
 
     /// Reads the spilled samples back in order: each row's text and input.
     /// The spill files are removed afterwards.
-    fn replay(self, mut each: impl FnMut(&[u8], &PercentageInput) -> Result<()>) -> Result<()> {
+    fn replay(
+        self,
+        mut each: impl FnMut(&[u8], &PercentageInput, Option<&[u8]>) -> Result<()>,
+    ) -> Result<()> {
         let Self {
             rows_path,
             inputs_path,
             rows,
             inputs,
+            estimates,
         } = self;
+        let mut estimates_in = match estimates {
+            Some((p, w)) => {
+                w.into_inner().map_err(|e| Error::io(&p, e.into_error()))?;
+                let r = std::io::BufReader::new(std::fs::File::open(&p).at(&p)?);
+                Some((p, r))
+            }
+            None => None,
+        };
+        let mut est_line = Vec::new();
         rows.into_inner()
             .map_err(|e| Error::io(&rows_path, e.into_error()))?;
         inputs
@@ -290,7 +338,19 @@ impl Spill {
                 y_m: f(5),
                 theta_rad: f(6),
             };
-            each(&row, &input)?;
+            let est = match estimates_in.as_mut() {
+                Some((p, r)) => {
+                    est_line.clear();
+                    r.read_until(b'\n', &mut est_line).at(p)?;
+                    Some(est_line.strip_suffix(b"\n").unwrap_or(&est_line))
+                }
+                None => None,
+            };
+            each(&row, &input, est)?;
+        }
+        if let Some((p, r)) = estimates_in {
+            drop(r);
+            std::fs::remove_file(&p).at(&p)?;
         }
         std::fs::remove_file(&rows_path).at(&rows_path)?;
         std::fs::remove_file(&inputs_path).at(&inputs_path)

@@ -56,8 +56,8 @@ pub fn write_summary_and_report(
 ) -> Result<()> {
     let path = stage.path("summary.csv");
     let mut w = csv::Writer::from_path(&path)?;
-    w.write_record(super::summary::header())?;
-    w.write_record(super::summary::row(summary))?;
+    w.write_record(super::summary::header_of(summary))?;
+    w.write_record(super::summary::row_of(summary))?;
     w.flush().at(&path)?;
     let head = ReportHead {
         name: s.name().to_string(),

@@ -2,6 +2,7 @@
 //! and the rows of a sweep's runs.csv. Header and row come from one table.
 
 use crate::analysis::Summary;
+use crate::estimate::EstimateSummary;
 use crate::format::{num, opt, Column};
 
 /// The columns of summary.csv, in order.
@@ -103,6 +104,67 @@ pub const COLUMNS: &[Column<Summary>] = &[
         cell: |s| opt(s.percentage_max_error_m),
     },
 ];
+
+/// The estimator's columns of summary.csv, after [`COLUMNS`], present only
+/// when the scenario has an estimator. Empty cells where a value is
+/// undefined or the filter diverged (`estimator_diverged_at_s` says when).
+pub const ESTIMATE_COLUMNS: &[Column<EstimateSummary>] = &[
+    Column {
+        name: "k_alpha_estimated",
+        cell: |e| opt(e.k_alpha),
+    },
+    Column {
+        name: "k_beta_estimated",
+        cell: |e| opt(e.k_beta),
+    },
+    Column {
+        name: "k_alpha_estimated_sigma",
+        cell: |e| opt(e.k_alpha_sigma),
+    },
+    Column {
+        name: "k_beta_estimated_sigma",
+        cell: |e| opt(e.k_beta_sigma),
+    },
+    Column {
+        name: "alpha_estimated_mean_deg",
+        cell: |e| opt(e.alpha_mean_deg),
+    },
+    Column {
+        name: "beta_estimated_mean_deg",
+        cell: |e| opt(e.beta_mean_deg),
+    },
+    Column {
+        name: "nees_mean",
+        cell: |e| opt(e.nees_mean),
+    },
+    Column {
+        name: "nis_mean",
+        cell: |e| opt(e.nis_mean),
+    },
+    Column {
+        name: "estimator_diverged_at_s",
+        cell: |e| opt(e.diverged_at_s),
+    },
+];
+
+/// The header of summary.csv for `s`: [`COLUMNS`], then
+/// [`ESTIMATE_COLUMNS`] if `s` has an estimate.
+pub fn header_of(s: &Summary) -> Vec<&'static str> {
+    let mut h = header();
+    if s.estimate.is_some() {
+        h.extend(crate::format::header(ESTIMATE_COLUMNS));
+    }
+    h
+}
+
+/// The row of `s` in the order of [`header_of`].
+pub fn row_of(s: &Summary) -> Vec<String> {
+    let mut r = row(s);
+    if let Some(e) = &s.estimate {
+        r.extend(crate::format::row(ESTIMATE_COLUMNS, e));
+    }
+    r
+}
 
 /// Column names of summary.csv.
 pub fn header() -> Vec<&'static str> {

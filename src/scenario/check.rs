@@ -1,7 +1,7 @@
 //! The range checks of a scenario file: every physical parameter against
 //! its valid range, in file order, each violation naming its field path.
 
-use super::file::{ScenarioFile, SteeringFile, TyreFile, VehicleFile};
+use super::file::{EstimatorFile, ScenarioFile, SteeringFile, TyreFile, VehicleFile};
 use super::range::{readable, Range};
 use super::Violation;
 use crate::kinematics::{steering_for_radius, Geometry, KinematicsError};
@@ -96,6 +96,20 @@ pub const GUARD_SPEED_MPS: Range = Range::above(0.0, 1000.0, " m/s");
 pub const GUARD_YAW_RATE_RADPS: Range = Range::above(0.0, 1000.0, " rad/s");
 /// A given slip percentage.
 pub const K: Range = Range::symmetric(2.0, " (fraction of γ)");
+
+/// A sensor's standard deviation: above zero (a noiseless sensor makes the
+/// filter's covariance singular), at most 1e3 in its unit.
+pub const SENSOR_SIGMA: Range = Range::above(0.0, 1e3, "");
+/// A relative scale or gain error of a sensor.
+pub const SENSOR_SCALE_ERROR: Range = Range::closed(-0.5, 0.5, "");
+/// A sensor offset or bias, in degrees (or deg/s).
+pub const SENSOR_OFFSET_DEG: Range = Range::symmetric(30.0, " deg");
+/// A quantisation step (0: none).
+pub const SENSOR_RESOLUTION: Range = Range::closed(0.0, 100.0, "");
+/// Pose-fix latency.
+pub const FIX_LATENCY_S: Range = Range::closed(0.0, 10.0, " s");
+/// A random-walk intensity of the filter's tuning.
+pub const WALK: Range = Range::closed(0.0, 1e3, "");
 
 /// Collects range violations in file order.
 pub(super) struct Checker {
@@ -224,7 +238,62 @@ pub(super) fn violations(f: &ScenarioFile) -> Vec<Violation> {
             c.check(p, k, K);
         }
     }
+    if let Some(e) = &f.estimator {
+        check_estimator(&mut c, f, e);
+    }
     c.out
+}
+
+fn check_estimator(c: &mut Checker, f: &ScenarioFile, e: &EstimatorFile) {
+    let p = &e.pose_fix;
+    let sample_rate = 1.0 / f.output_interval_s.max(f.dt_s);
+    c.check_because(
+        "estimator.pose_fix.rate_hz",
+        p.rate_hz,
+        Range::above(0.0, sample_rate, " Hz"),
+        "above 0, at most the trace's sample rate 1/output_interval_s",
+    );
+    c.check("estimator.pose_fix.sigma_xy_m", p.sigma_xy_m, SENSOR_SIGMA);
+    c.check("estimator.pose_fix.sigma_theta_deg", p.sigma_theta_deg, SENSOR_SIGMA);
+    c.check("estimator.pose_fix.latency_s", p.latency_s, FIX_LATENCY_S);
+    let o = &e.odometry;
+    c.check("estimator.odometry.sigma_mps", o.sigma_mps, SENSOR_SIGMA);
+    c.check("estimator.odometry.scale_error", o.scale_error, SENSOR_SCALE_ERROR);
+    c.check("estimator.odometry.resolution_mps", o.resolution_mps, SENSOR_RESOLUTION);
+    let s = &e.steering;
+    c.check("estimator.steering.sigma_deg", s.sigma_deg, SENSOR_SIGMA);
+    c.check("estimator.steering.offset_deg", s.offset_deg, SENSOR_OFFSET_DEG);
+    c.check("estimator.steering.gain_error", s.gain_error, SENSOR_SCALE_ERROR);
+    c.check("estimator.steering.resolution_deg", s.resolution_deg, SENSOR_RESOLUTION);
+    if let Some(g) = &e.gyro {
+        c.check("estimator.gyro.sigma_degps", g.sigma_degps, SENSOR_SIGMA);
+        c.check("estimator.gyro.bias_degps", g.bias_degps, SENSOR_OFFSET_DEG);
+    }
+    let t = &e.tuning;
+    c.check("estimator.tuning.slip_walk_degps", t.slip_walk_degps, WALK);
+    c.check("estimator.tuning.position_walk_mps", t.position_walk_mps, WALK);
+    c.check("estimator.tuning.heading_walk_degps", t.heading_walk_degps, WALK);
+    if let Some(g) = &e.model_geometry {
+        match *g {
+            Geometry::Ackermann { wheelbase_m } | Geometry::Explicit { wheelbase_m } => {
+                c.check("estimator.model_geometry.wheelbase_m", wheelbase_m, WHEELBASE_M);
+            }
+            Geometry::Articulated { l1_m, l2_m } => {
+                c.check("estimator.model_geometry.l1_m", l1_m, FRAME_LENGTH_M);
+                c.check("estimator.model_geometry.l2_m", l2_m, FRAME_LENGTH_M);
+            }
+        }
+        if std::mem::discriminant(g) != std::mem::discriminant(&f.vehicle.geometry) {
+            c.fail(
+                "estimator.model_geometry",
+                format!(
+                    "estimator.model_geometry is {} but the vehicle is {}: the model must have the vehicle's geometry kind",
+                    g.name(),
+                    f.vehicle.geometry.name()
+                ),
+            );
+        }
+    }
 }
 
 fn check_vehicle(c: &mut Checker, v: &VehicleFile) {

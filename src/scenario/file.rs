@@ -45,6 +45,9 @@ pub struct ScenarioFile {
     /// When a run is declared diverged, default 100 m/s and 20 rad/s.
     #[serde(default)]
     pub guard: Guard,
+    /// Sensors and a slip estimator (EKF) run over the trace; default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<EstimatorFile>,
 }
 
 mod defaults {
@@ -337,3 +340,143 @@ pub enum TyreFile {
 /// p_Ky2 when a file gives a nominal load without it: the stiffness peaks
 /// at twice the nominal load.
 pub const DEFAULT_PEAK_LOAD_RATIO: f64 = 2.0;
+
+/// Sensors and the slip estimator as written (angles in degrees). Every
+/// field has a default, so `estimator: ()` fits the default sensors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorFile {
+    /// Seed of all sensor noise, default 1.
+    pub seed: u64,
+    /// The geometry of the filter's model (hinge or wheelbase error); default the vehicle's.
+    pub model_geometry: Option<Geometry>,
+    /// Pose fixes.
+    pub pose_fix: PoseFixFile,
+    /// Wheel odometry.
+    pub odometry: OdometryFile,
+    /// Steering or articulation sensor.
+    pub steering: SteeringSensorFile,
+    /// Yaw-rate gyro; default none.
+    pub gyro: Option<GyroFile>,
+    /// The filter's tuning.
+    pub tuning: TuningFile,
+}
+
+impl Default for EstimatorFile {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            model_geometry: None,
+            pose_fix: PoseFixFile::default(),
+            odometry: OdometryFile::default(),
+            steering: SteeringSensorFile::default(),
+            gyro: None,
+            tuning: TuningFile::default(),
+        }
+    }
+}
+
+/// Pose fixes as written.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PoseFixFile {
+    /// Fix rate (Hz), default 10.
+    pub rate_hz: f64,
+    /// σ of x and y (m), default 0.05.
+    pub sigma_xy_m: f64,
+    /// σ of θ (deg), default 0.5.
+    pub sigma_theta_deg: f64,
+    /// Latency (s), default 0.
+    pub latency_s: f64,
+}
+
+impl Default for PoseFixFile {
+    fn default() -> Self {
+        Self {
+            rate_hz: 10.0,
+            sigma_xy_m: 0.05,
+            sigma_theta_deg: 0.5,
+            latency_s: 0.0,
+        }
+    }
+}
+
+/// Wheel odometry as written.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OdometryFile {
+    /// σ of the speed (m/s), default 0.02.
+    pub sigma_mps: f64,
+    /// Relative scale error (wheel radius), default 0.
+    pub scale_error: f64,
+    /// Speed resolution (m/s), default 0.
+    pub resolution_mps: f64,
+}
+
+impl Default for OdometryFile {
+    fn default() -> Self {
+        Self {
+            sigma_mps: 0.02,
+            scale_error: 0.0,
+            resolution_mps: 0.0,
+        }
+    }
+}
+
+/// The steering or articulation sensor as written.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SteeringSensorFile {
+    /// σ (deg), default 0.1.
+    pub sigma_deg: f64,
+    /// Offset (deg), default 0.
+    pub offset_deg: f64,
+    /// Relative gain error, default 0.
+    pub gain_error: f64,
+    /// Quantisation step (deg), default 0.
+    pub resolution_deg: f64,
+}
+
+impl Default for SteeringSensorFile {
+    fn default() -> Self {
+        Self {
+            sigma_deg: 0.1,
+            offset_deg: 0.0,
+            gain_error: 0.0,
+            resolution_deg: 0.0,
+        }
+    }
+}
+
+/// The gyro as written.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GyroFile {
+    /// σ (deg/s).
+    pub sigma_degps: f64,
+    /// Bias (deg/s), default 0.
+    #[serde(default)]
+    pub bias_degps: f64,
+}
+
+/// The filter's tuning as written.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TuningFile {
+    /// Random walk of α and β (deg/√s), default 0.5.
+    pub slip_walk_degps: f64,
+    /// Random walk of x and y (m/√s), default 0.01.
+    pub position_walk_mps: f64,
+    /// Random walk of θ (deg/√s), default 0.05.
+    pub heading_walk_degps: f64,
+}
+
+impl Default for TuningFile {
+    fn default() -> Self {
+        Self {
+            slip_walk_degps: 0.5,
+            position_walk_mps: 0.01,
+            heading_walk_degps: 0.05,
+        }
+    }
+}

@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 pub use file::ScenarioFile;
 pub use range::Range;
 
+use crate::estimate::{EstimatorSpec, GyroSpec, OdometrySpec, PoseFixSpec, SteeringSensorSpec, TuningSpec};
 use crate::physics::driver::{SpeedSpec, SteeringSpec};
 use crate::physics::rough_floor::RoughFloorSpec;
 use crate::physics::terrain::{PatchSpec, Terrain};
@@ -119,6 +120,7 @@ pub struct Scenario {
     driver: DriverSpec,
     start: StartSpec,
     analysis: AnalysisSpec,
+    estimator: Option<EstimatorSpec>,
 }
 
 impl Scenario {
@@ -186,6 +188,37 @@ impl Scenario {
                 k_alpha: f.analysis.k_alpha,
                 k_beta: f.analysis.k_beta,
             },
+            estimator: f.estimator.as_ref().map(|e| EstimatorSpec {
+                seed: e.seed,
+                model_geometry: e.model_geometry.unwrap_or(f.vehicle.geometry),
+                pose_fix: PoseFixSpec {
+                    rate_hz: e.pose_fix.rate_hz,
+                    sigma_xy_m: e.pose_fix.sigma_xy_m,
+                    sigma_theta_rad: e.pose_fix.sigma_theta_deg.to_radians(),
+                    latency_s: e.pose_fix.latency_s,
+                },
+                odometry: OdometrySpec {
+                    sigma_mps: e.odometry.sigma_mps,
+                    scale_error: e.odometry.scale_error,
+                    resolution_mps: e.odometry.resolution_mps,
+                },
+                steering: SteeringSensorSpec {
+                    sigma_rad: e.steering.sigma_deg.to_radians(),
+                    offset_rad: e.steering.offset_deg.to_radians(),
+                    gain_error: e.steering.gain_error,
+                    resolution_rad: e.steering.resolution_deg.to_radians(),
+                },
+                gyro: e.gyro.map(|g| GyroSpec {
+                    sigma_radps: g.sigma_degps.to_radians(),
+                    bias_radps: g.bias_degps.to_radians(),
+                }),
+                tuning: TuningSpec {
+                    slip_walk_radps: e.tuning.slip_walk_degps.to_radians(),
+                    position_walk_mps: e.tuning.position_walk_mps,
+                    heading_walk_radps: e.tuning.heading_walk_degps.to_radians(),
+                },
+                steady_after_s,
+            }),
             file,
         };
         // The explicit tyre forces are stable only if a step is shorter than
@@ -271,6 +304,16 @@ impl Scenario {
     /// Analysis settings.
     pub fn analysis(&self) -> &AnalysisSpec {
         &self.analysis
+    }
+
+    /// The sensors and slip estimator, if the scenario has one.
+    pub fn estimator(&self) -> Option<&EstimatorSpec> {
+        self.estimator.as_ref()
+    }
+
+    /// Interval between trace samples (s): whole steps.
+    pub fn sample_interval_s(&self) -> f64 {
+        self.output_stride as f64 * self.file.dt_s
     }
 
     /// When a run is declared diverged.
