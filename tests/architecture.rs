@@ -102,6 +102,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         "cli",
         &[
             "error",
+            "estimate",
             "format",
             "kinematics",
             "log",

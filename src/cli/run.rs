@@ -43,6 +43,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for (k, v) in figures {
         println!("  {k:<width$}  {v}");
     }
+    if let Some(e) = &summary.estimate {
+        let f = |x: Option<f64>| x.map_or_else(|| "—".to_string(), |x| format!("{x:.4}"));
+        match e.diverged_at_s {
+            Some(t) => eprintln!(
+                "warning: the slip estimator diverged at t = {t} s (NEES above {:e}, or a non-finite or singular state); its columns are empty from there and summary.csv's estimator_diverged_at_s = {t}",
+                crate::estimate::NEES_DIVERGED
+            ),
+            None => println!(
+                "  {:<width$}  {} / {} (NEES {}, NIS {})",
+                "estimated k_alpha / k_beta",
+                f(e.k_alpha),
+                f(e.k_beta),
+                f(e.nees_mean),
+                f(e.nis_mean)
+            ),
+        }
+    }
     println!(
         "  {:<width$}  {seconds:.2} s ({:.0} physics steps/s, one pass)",
         "wall clock",

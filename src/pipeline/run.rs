@@ -173,7 +173,11 @@ pub fn run_to_folder_watched(
     let mut out = std::io::BufWriter::new(std::fs::File::create(&path).at(&path)?);
     let mut header = trace_csv::header(true);
     if estimator.is_some() {
-        header.extend(trace_csv::ESTIMATE_COLUMNS.iter().map(|c| c.name.to_string()));
+        header.extend(
+            trace_csv::ESTIMATE_COLUMNS
+                .iter()
+                .map(|c| c.name.to_string()),
+        );
     }
     out.write_all(csv_line(&header).as_bytes()).at(&path)?;
     spill.replay(|row, input, est| {

@@ -187,17 +187,50 @@ pub fn header(with_models: bool) -> Vec<String> {
 /// and the NEES against the trace's truth. Empty before the first pose fix
 /// and after a divergence.
 pub const ESTIMATE_COLUMNS: &[Column<Estimate>] = &[
-    Column { name: "est_x_m", cell: |e| num(e.state[0]) },
-    Column { name: "est_y_m", cell: |e| num(e.state[1]) },
-    Column { name: "est_theta_deg", cell: |e| num(e.state[2].to_degrees()) },
-    Column { name: "est_alpha_deg", cell: |e| num(e.state[3].to_degrees()) },
-    Column { name: "est_beta_deg", cell: |e| num(e.state[4].to_degrees()) },
-    Column { name: "est_x_sigma_m", cell: |e| num(e.sigma[0]) },
-    Column { name: "est_y_sigma_m", cell: |e| num(e.sigma[1]) },
-    Column { name: "est_theta_sigma_deg", cell: |e| num(e.sigma[2].to_degrees()) },
-    Column { name: "est_alpha_sigma_deg", cell: |e| num(e.sigma[3].to_degrees()) },
-    Column { name: "est_beta_sigma_deg", cell: |e| num(e.sigma[4].to_degrees()) },
-    Column { name: "est_nees", cell: |e| num(e.nees) },
+    Column {
+        name: "est_x_m",
+        cell: |e| num(e.state[0]),
+    },
+    Column {
+        name: "est_y_m",
+        cell: |e| num(e.state[1]),
+    },
+    Column {
+        name: "est_theta_deg",
+        cell: |e| num(e.state[2].to_degrees()),
+    },
+    Column {
+        name: "est_alpha_deg",
+        cell: |e| num(e.state[3].to_degrees()),
+    },
+    Column {
+        name: "est_beta_deg",
+        cell: |e| num(e.state[4].to_degrees()),
+    },
+    Column {
+        name: "est_x_sigma_m",
+        cell: |e| num(e.sigma[0]),
+    },
+    Column {
+        name: "est_y_sigma_m",
+        cell: |e| num(e.sigma[1]),
+    },
+    Column {
+        name: "est_theta_sigma_deg",
+        cell: |e| num(e.sigma[2].to_degrees()),
+    },
+    Column {
+        name: "est_alpha_sigma_deg",
+        cell: |e| num(e.sigma[3].to_degrees()),
+    },
+    Column {
+        name: "est_beta_sigma_deg",
+        cell: |e| num(e.sigma[4].to_degrees()),
+    },
+    Column {
+        name: "est_nees",
+        cell: |e| num(e.nees),
+    },
 ];
 
 /// The estimator cells of one row (empty where there is no estimate).

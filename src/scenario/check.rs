@@ -254,29 +254,65 @@ fn check_estimator(c: &mut Checker, f: &ScenarioFile, e: &EstimatorFile) {
         "above 0, at most the trace's sample rate 1/output_interval_s",
     );
     c.check("estimator.pose_fix.sigma_xy_m", p.sigma_xy_m, SENSOR_SIGMA);
-    c.check("estimator.pose_fix.sigma_theta_deg", p.sigma_theta_deg, SENSOR_SIGMA);
+    c.check(
+        "estimator.pose_fix.sigma_theta_deg",
+        p.sigma_theta_deg,
+        SENSOR_SIGMA,
+    );
     c.check("estimator.pose_fix.latency_s", p.latency_s, FIX_LATENCY_S);
     let o = &e.odometry;
     c.check("estimator.odometry.sigma_mps", o.sigma_mps, SENSOR_SIGMA);
-    c.check("estimator.odometry.scale_error", o.scale_error, SENSOR_SCALE_ERROR);
-    c.check("estimator.odometry.resolution_mps", o.resolution_mps, SENSOR_RESOLUTION);
+    c.check(
+        "estimator.odometry.scale_error",
+        o.scale_error,
+        SENSOR_SCALE_ERROR,
+    );
+    c.check(
+        "estimator.odometry.resolution_mps",
+        o.resolution_mps,
+        SENSOR_RESOLUTION,
+    );
     let s = &e.steering;
     c.check("estimator.steering.sigma_deg", s.sigma_deg, SENSOR_SIGMA);
-    c.check("estimator.steering.offset_deg", s.offset_deg, SENSOR_OFFSET_DEG);
-    c.check("estimator.steering.gain_error", s.gain_error, SENSOR_SCALE_ERROR);
-    c.check("estimator.steering.resolution_deg", s.resolution_deg, SENSOR_RESOLUTION);
+    c.check(
+        "estimator.steering.offset_deg",
+        s.offset_deg,
+        SENSOR_OFFSET_DEG,
+    );
+    c.check(
+        "estimator.steering.gain_error",
+        s.gain_error,
+        SENSOR_SCALE_ERROR,
+    );
+    c.check(
+        "estimator.steering.resolution_deg",
+        s.resolution_deg,
+        SENSOR_RESOLUTION,
+    );
     if let Some(g) = &e.gyro {
         c.check("estimator.gyro.sigma_degps", g.sigma_degps, SENSOR_SIGMA);
         c.check("estimator.gyro.bias_degps", g.bias_degps, SENSOR_OFFSET_DEG);
     }
     let t = &e.tuning;
     c.check("estimator.tuning.slip_walk_degps", t.slip_walk_degps, WALK);
-    c.check("estimator.tuning.position_walk_mps", t.position_walk_mps, WALK);
-    c.check("estimator.tuning.heading_walk_degps", t.heading_walk_degps, WALK);
+    c.check(
+        "estimator.tuning.position_walk_mps",
+        t.position_walk_mps,
+        WALK,
+    );
+    c.check(
+        "estimator.tuning.heading_walk_degps",
+        t.heading_walk_degps,
+        WALK,
+    );
     if let Some(g) = &e.model_geometry {
         match *g {
             Geometry::Ackermann { wheelbase_m } | Geometry::Explicit { wheelbase_m } => {
-                c.check("estimator.model_geometry.wheelbase_m", wheelbase_m, WHEELBASE_M);
+                c.check(
+                    "estimator.model_geometry.wheelbase_m",
+                    wheelbase_m,
+                    WHEELBASE_M,
+                );
             }
             Geometry::Articulated { l1_m, l2_m } => {
                 c.check("estimator.model_geometry.l1_m", l1_m, FRAME_LENGTH_M);

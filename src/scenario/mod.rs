@@ -15,7 +15,9 @@ use std::path::{Path, PathBuf};
 pub use file::ScenarioFile;
 pub use range::Range;
 
-use crate::estimate::{EstimatorSpec, GyroSpec, OdometrySpec, PoseFixSpec, SteeringSensorSpec, TuningSpec};
+use crate::estimate::{
+    EstimatorSpec, GyroSpec, OdometrySpec, PoseFixSpec, SteeringSensorSpec, TuningSpec,
+};
 use crate::physics::driver::{SpeedSpec, SteeringSpec};
 use crate::physics::rough_floor::RoughFloorSpec;
 use crate::physics::terrain::{PatchSpec, Terrain};

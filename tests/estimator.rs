@@ -1,0 +1,212 @@
+//! The slip estimator (`src/estimate/`): unbiased against the emergent slip
+//! with noise-only sensors, consistent (NEES, NIS), bad inputs exit 2, no
+//! NaN in its outputs, divergence flagged.
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use cosim::estimate::Estimator;
+use cosim::pipeline::{run_and_analyse, simulate};
+use cosim::scenario::{parse, Scenario};
+
+/// The loader of `scenarios/mine_turn.ron`, 30 s (its steady part from
+/// 10 s covers two thirds of a lap: wet concrete, gravel and the mud hole).
+fn loader(estimator: &str) -> String {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/mine_turn.ron"),
+    )
+    .unwrap();
+    text.replace("duration_s: 60.0", "duration_s: 30.0")
+        .replace(
+            "analysis: (steady_after_s: 10.0),",
+            &format!("analysis: (steady_after_s: 10.0),\n    estimator: {estimator},"),
+        )
+}
+
+fn with_seed(s: &Scenario, seed: u64) -> Scenario {
+    s.edited(|f| f.estimator.as_mut().unwrap().seed = seed)
+        .unwrap()
+}
+
+/// Unbiasedness over 16 seeds of sensor noise on one physics run: the mean
+/// estimated k over the ensemble lies within 3 standard errors of the
+/// ensemble mean (plus 2 % of k for the filter's lag behind the slip
+/// changes at the patch edges) of the emergent k; each seed's k̂ lies
+/// within 3 of the filter's own σ of k; NEES and NIS are χ²-consistent on
+/// average (bounds below).
+#[test]
+fn estimator_is_unbiased_and_consistent_with_noise_only_sensors() {
+    let s = parse(&loader("()")).unwrap();
+    let truth = run_and_analyse(&s).unwrap().summary;
+    let (ka, kb) = (truth.k_alpha.unwrap(), truth.k_beta.unwrap());
+    let trace = simulate(&s).unwrap();
+    let n = 16;
+    let mut est = Vec::new();
+    for seed in 1..=n {
+        let s = with_seed(&s, seed);
+        let mut e = Estimator::new(s.estimator().unwrap(), s.sample_interval_s());
+        for x in &trace.samples {
+            e.push(x);
+        }
+        est.push(e.summary());
+    }
+    let stats = |v: Vec<f64>| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
+        (m, sd)
+    };
+    let (ma, sa) = stats(est.iter().map(|e| e.k_alpha.unwrap()).collect());
+    let (mb, sb) = stats(est.iter().map(|e| e.k_beta.unwrap()).collect());
+    let (nees, _) = stats(est.iter().map(|e| e.nees_mean.unwrap()).collect());
+    let (nis, _) = stats(est.iter().map(|e| e.nis_mean.unwrap()).collect());
+    let sig_a = est[0].k_alpha_sigma.unwrap();
+    let sig_b = est[0].k_beta_sigma.unwrap();
+    println!(
+        "emergent k_alpha {ka:.5} k_beta {kb:.5}; estimated {ma:.5} ± {sa:.5} (sd), {mb:.5} ± {sb:.5}; filter σ_k {sig_a:.5} {sig_b:.5}; NEES {nees:.3} NIS {nis:.3}"
+    );
+    let se = (n as f64).sqrt();
+    assert!(
+        (ma - ka).abs() <= 3.0 * sa / se + 0.02 * ka,
+        "k_alpha {ma} vs {ka}"
+    );
+    assert!(
+        (mb - kb).abs() <= 3.0 * sb / se + 0.02 * kb,
+        "k_beta {mb} vs {kb}"
+    );
+    for e in &est {
+        assert!((e.k_alpha.unwrap() - ka).abs() <= 3.0 * sig_a);
+        assert!((e.k_beta.unwrap() - kb).abs() <= 3.0 * sig_b);
+    }
+    // A consistent filter has mean NEES 5 (χ²₅) and NIS 3 (χ²₃). The
+    // samples are correlated in time, so the bound is on the ensemble mean
+    // and loose on the conservative side (a filter may over-state its σ,
+    // see src/estimate/ekf.rs), tight on the optimistic side.
+    assert!((1.0..=6.5).contains(&nees), "mean NEES {nees}");
+    assert!((2.5..=3.5).contains(&nis), "mean NIS {nis}");
+}
+
+fn cosim(dir: &Path, ron: &str) -> assert_cmd::assert::Assert {
+    let file = dir.join("s.ron");
+    std::fs::write(&file, ron).unwrap();
+    Command::cargo_bin("cosim")
+        .unwrap()
+        .args(["run", "--quiet", "-o"])
+        .arg(dir.join("out"))
+        .arg(&file)
+        .assert()
+}
+
+/// σ ≤ 0, a fix rate ≤ 0 or above the trace's sample rate, a model of the
+/// wrong geometry kind: exit 2 naming the field and its range.
+#[test]
+fn bad_estimator_inputs_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    for (estimator, field) in [
+        ("(pose_fix: (rate_hz: 0.0))", "estimator.pose_fix.rate_hz"),
+        ("(pose_fix: (rate_hz: 100.0))", "estimator.pose_fix.rate_hz"),
+        (
+            "(pose_fix: (sigma_xy_m: 0.0))",
+            "estimator.pose_fix.sigma_xy_m",
+        ),
+        (
+            "(pose_fix: (sigma_theta_deg: -1.0))",
+            "estimator.pose_fix.sigma_theta_deg",
+        ),
+        (
+            "(odometry: (sigma_mps: 0.0))",
+            "estimator.odometry.sigma_mps",
+        ),
+        (
+            "(steering: (sigma_deg: 0.0))",
+            "estimator.steering.sigma_deg",
+        ),
+        (
+            "(gyro: Some((sigma_degps: 0.0)))",
+            "estimator.gyro.sigma_degps",
+        ),
+        (
+            "(tuning: (slip_walk_degps: -1.0))",
+            "estimator.tuning.slip_walk_degps",
+        ),
+        (
+            "(model_geometry: Some(Ackermann(wheelbase_m: 3.6)))",
+            "estimator.model_geometry",
+        ),
+    ] {
+        let out = cosim(dir.path(), &loader(estimator)).code(2);
+        let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+        assert!(
+            err.contains(field) && err.contains("s.ron:"),
+            "{estimator}: {err}"
+        );
+    }
+}
+
+/// Pose fixes that claim 1 mm but arrive 5 s late (20 m behind at 4 m/s)
+/// pull the filter off the truth by 10⁴ of its σ: it is declared diverged,
+/// with its time in the summary and on stderr, and no output file holds a
+/// NaN. (A lying gyro does not diverge it: α̂, β̂ absorb the bias — a
+/// 20°/s bias read as β̂ ≈ −9°, NEES ≈ 570.)
+#[test]
+fn diverging_filter_is_flagged_without_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    let ron = loader("(pose_fix: (sigma_xy_m: 0.001, sigma_theta_deg: 0.001, latency_s: 5.0))")
+        .replace("duration_s: 30.0", "duration_s: 12.0");
+    let out = cosim(dir.path(), &ron).success();
+    let err = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(err.contains("slip estimator diverged at t ="), "{err}");
+    let run = dir.path().join("out/mine_turn");
+    let summary = std::fs::read_to_string(run.join("summary.csv")).unwrap();
+    let mut lines = summary.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = header
+        .iter()
+        .position(|h| *h == "estimator_diverged_at_s")
+        .unwrap();
+    assert!(row[at].parse::<f64>().unwrap() >= 0.0);
+    for f in ["summary.csv", "trace.csv"] {
+        let text = std::fs::read_to_string(run.join(f)).unwrap();
+        assert!(
+            !text.to_lowercase().contains("nan") && !text.contains("inf"),
+            "{f}"
+        );
+    }
+}
+
+/// With an estimator, trace.csv gains its columns after the model columns
+/// and every row has a full set of cells.
+#[test]
+fn estimator_columns_in_trace_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let ron = loader("()").replace("duration_s: 30.0", "duration_s: 12.0");
+    cosim(dir.path(), &ron).success();
+    let run = dir.path().join("out/mine_turn");
+    let trace = std::fs::read_to_string(run.join("trace.csv")).unwrap();
+    let mut lines = trace.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for c in [
+        "est_x_m",
+        "est_y_m",
+        "est_theta_deg",
+        "est_alpha_deg",
+        "est_beta_deg",
+        "est_alpha_sigma_deg",
+    ] {
+        assert!(header.contains(&c), "{c}");
+    }
+    assert_eq!(header.last(), Some(&"est_nees"));
+    for l in lines {
+        assert_eq!(l.split(',').count(), header.len());
+    }
+    let summary = std::fs::read_to_string(run.join("summary.csv")).unwrap();
+    for c in [
+        "k_alpha_estimated",
+        "k_beta_estimated",
+        "alpha_estimated_mean_deg",
+        "beta_estimated_mean_deg",
+        "nees_mean",
+    ] {
+        assert!(summary.lines().next().unwrap().contains(c), "{c}");
+    }
+}
