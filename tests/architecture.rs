@@ -88,6 +88,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         &[
             "analysis",
             "error",
+            "estimate",
             "format",
             "kinematics",
             "log",

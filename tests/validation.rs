@@ -36,6 +36,7 @@ fn committed_reports_match_the_code() {
         "kinematic_replay",
         "slip_percentage",
         "geometry_ranking",
+        "lhd_slip",
     ] {
         let committed = read_keys(&root.join("validation").join(report).join("keys.csv")).unwrap();
         let fresh = read_keys(&out.path().join(report).join("keys.csv")).unwrap();

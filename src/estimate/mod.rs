@@ -28,6 +28,9 @@ pub struct PoseFixSpec {
     pub sigma_theta_rad: f64,
     /// Age of a fix when it arrives (s), default 0; the filter treats it as current.
     pub latency_s: f64,
+    /// Where the fixed point is (m ahead of the rear-axle midpoint, on the
+    /// rear body), default 0; the filter takes it for the rear-axle midpoint.
+    pub offset_m: f64,
 }
 
 /// Wheel odometry: the speed of the rear-axle midpoint.

@@ -4,7 +4,8 @@
 //! * odometry: V_read = (1 + e_s) V_along + n_v, quantised to the resolution;
 //! * steering/articulation: γ_read = (1 + e_g) γ + γ₀ + n_γ, quantised;
 //! * pose fix every ⌊1/(rate · Δt_sample)⌉ samples: the true rear-axle pose
-//!   `latency_s` old, plus n_xy, n_θ;
+//!   `latency_s` old, moved `offset_m` ahead along the rear body (a sensor
+//!   that is not at the rear axle), plus n_xy, n_θ;
 //! * gyro: θ̇_read = θ̇ + b + n_ω.
 //!
 //! All n are independent zero-mean normal deviates from one seeded stream,
@@ -103,8 +104,8 @@ impl Sensors {
             let p = self.past[0].1;
             let f = &s.pose_fix;
             Some([
-                p[0] + f.sigma_xy_m * normal(&mut self.rng),
-                p[1] + f.sigma_xy_m * normal(&mut self.rng),
+                p[0] + f.offset_m * p[2].cos() + f.sigma_xy_m * normal(&mut self.rng),
+                p[1] + f.offset_m * p[2].sin() + f.sigma_xy_m * normal(&mut self.rng),
                 p[2] + f.sigma_theta_rad * normal(&mut self.rng),
             ])
         } else {

@@ -108,6 +108,8 @@ pub const SENSOR_OFFSET_DEG: Range = Range::symmetric(30.0, " deg");
 pub const SENSOR_RESOLUTION: Range = Range::closed(0.0, 100.0, "");
 /// Pose-fix latency.
 pub const FIX_LATENCY_S: Range = Range::closed(0.0, 10.0, " s");
+/// Offset of the fixed point from the rear-axle midpoint.
+pub const FIX_OFFSET_M: Range = Range::symmetric(50.0, " m");
 /// A random-walk intensity of the filter's tuning.
 pub const WALK: Range = Range::closed(0.0, 1e3, "");
 
@@ -260,6 +262,7 @@ fn check_estimator(c: &mut Checker, f: &ScenarioFile, e: &EstimatorFile) {
         SENSOR_SIGMA,
     );
     c.check("estimator.pose_fix.latency_s", p.latency_s, FIX_LATENCY_S);
+    c.check("estimator.pose_fix.offset_m", p.offset_m, FIX_OFFSET_M);
     let o = &e.odometry;
     c.check("estimator.odometry.sigma_mps", o.sigma_mps, SENSOR_SIGMA);
     c.check(

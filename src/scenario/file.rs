@@ -388,6 +388,8 @@ pub struct PoseFixFile {
     pub sigma_theta_deg: f64,
     /// Latency (s), default 0.
     pub latency_s: f64,
+    /// The fixed point, m ahead of the rear-axle midpoint on the rear body, default 0.
+    pub offset_m: f64,
 }
 
 impl Default for PoseFixFile {
@@ -397,6 +399,7 @@ impl Default for PoseFixFile {
             sigma_xy_m: 0.05,
             sigma_theta_deg: 0.5,
             latency_s: 0.0,
+            offset_m: 0.0,
         }
     }
 }

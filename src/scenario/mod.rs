@@ -198,6 +198,7 @@ impl Scenario {
                     sigma_xy_m: e.pose_fix.sigma_xy_m,
                     sigma_theta_rad: e.pose_fix.sigma_theta_deg.to_radians(),
                     latency_s: e.pose_fix.latency_s,
+                    offset_m: e.pose_fix.offset_m,
                 },
                 odometry: OdometrySpec {
                     sigma_mps: e.odometry.sigma_mps,

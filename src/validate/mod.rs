@@ -5,6 +5,7 @@
 //! recomputes exactly (they come from anchor runs that both sizes contain),
 //! so a test can check that the committed reports still match the code.
 
+pub mod lhd;
 pub mod paper;
 pub mod physics;
 pub mod ranking;
@@ -98,12 +99,13 @@ pub fn mean_cv(values: &[f64]) -> (f64, f64) {
 }
 
 /// The reports, in the order they are made, by file stem.
-pub const REPORTS: [&str; 5] = [
+pub const REPORTS: [&str; 6] = [
     "paper",
     "physics_vs_theory",
     "kinematic_replay",
     "slip_percentage",
     "geometry_ranking",
+    "lhd_slip",
 ];
 
 /// Runs every report and writes them to `dir`; returns the files written.
@@ -126,6 +128,7 @@ pub fn validate_watched(
             "physics_vs_theory" => physics::report(size)?,
             "kinematic_replay" => replay::report(scenarios_dir, size)?,
             "slip_percentage" => slip::report(scenarios_dir, size)?,
+            "lhd_slip" => lhd::report(scenarios_dir, size)?,
             _ => ranking::report(scenarios_dir, size)?,
         };
         out.push(report.write(dir)?);

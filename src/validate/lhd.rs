@@ -1,0 +1,528 @@
+//! lhd_slip.md: where the LHD's k_α = 66.19 %, k_β = 16.62 % (Scheding et
+//! al. 1999, the paper's only measured input) could come from. The loader
+//! of `scenarios/mine_turn.ron` carries the sensors and the EKF of
+//! [`crate::estimate`]; each candidate effect is applied alone (or in
+//! combination) at physically plausible sizes, and the k̂ the filter reports
+//! is set against the emergent k of the same run.
+//!
+//! Physical candidates change the simulated machine (a new physics run);
+//! sensor, model and tuning candidates change only the estimator and reuse
+//! the physics run of their operating point.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use super::{Report, Size};
+use crate::error::IoContext;
+use crate::estimate::{EstimateSummary, Estimator};
+use crate::format::{csv_text, fixed, fixed_opt, md_table};
+use crate::pipeline::analyse_trace;
+use crate::pipeline::simulate;
+use crate::Result;
+
+/// The measured LHD percentages the paper takes from Scheding et al.
+pub const TARGET: (f64, f64) = (0.6619, 0.1662);
+
+/// A physics variant: a name and text edits of mine_turn.ron.
+struct Physics {
+    name: &'static str,
+    what: &'static str,
+    edits: &'static [(&'static str, &'static str)],
+}
+
+const SPEED: &str = "speed: Constant(4.0)";
+
+/// The physics variants; the first is the base.
+const PHYSICS: &[Physics] = &[
+    Physics { name: "base", what: "mine_turn as committed: 4 m/s, R = 15 m, full bucket", edits: &[] },
+    Physics { name: "v2", what: "2 m/s", edits: &[(SPEED, "speed: Constant(2.0)")] },
+    Physics { name: "v1", what: "1 m/s (walking pace)", edits: &[(SPEED, "speed: Constant(1.0)")] },
+    Physics { name: "v0.5", what: "0.5 m/s", edits: &[(SPEED, "speed: Constant(0.5)")] },
+    Physics {
+        name: "r8",
+        what: "R = 8 m at 3 m/s",
+        edits: &[(SPEED, "speed: Constant(3.0)"), ("steering: Radius(15.0)", "steering: Radius(8.0)")],
+    },
+    Physics {
+        name: "swing",
+        what: "1 m/s, articulation swung ±20° (12°/s) about the 15 m turn's angle",
+        edits: &[
+            (SPEED, "speed: Constant(1.0)"),
+            (
+                "steering: Radius(15.0)",
+                "steering: ProfileDeg([(0.0, 14.0), (10.0, 14.0), (15.0, 34.0), (20.0, 14.0), (25.0, -6.0), (30.0, 14.0), (35.0, 34.0), (40.0, 14.0), (45.0, -6.0), (50.0, 14.0), (55.0, 34.0), (60.0, 14.0)])",
+            ),
+        ],
+    },
+    Physics {
+        name: "relaxation",
+        what: "tyre relaxation length 1.0 m, both axles",
+        edits: &[
+            ("nominal_load_n: 130500.0)", "nominal_load_n: 130500.0, relaxation_length_m: 1.0)"),
+            ("nominal_load_n: 95100.0)", "nominal_load_n: 95100.0, relaxation_length_m: 1.0)"),
+        ],
+    },
+    Physics {
+        name: "compliance",
+        what: "articulation 10× softer (5e5 N·m/rad): frame compliance",
+        edits: &[("stiffness_nm_per_rad: 5.0e6", "stiffness_nm_per_rad: 5.0e5")],
+    },
+    Physics {
+        name: "rough",
+        what: "rough floor: μ and load ±20 % (1σ), ℓ = 2 m",
+        edits: &[(
+            "default_mu: 0.55, // wet concrete",
+            "default_mu: 0.55, rough_floor: (seed: 3, correlation_length_m: 2.0, mu_relative_std: 0.2, load_relative_std: 0.2),",
+        )],
+    },
+    Physics {
+        name: "slope",
+        what: "the whole floor on a 5° grade with 3° cross-slope",
+        edits: &[(
+            "patches: [",
+            "patches: [\n            (name: \"slope\", mu: 0.55, x_m: 0.0, y_m: 0.0, shape: Rectangle(width_m: 200.0, height_m: 200.0), grade_deg: 5.0, cross_slope_deg: 3.0),",
+        )],
+    },
+    Physics {
+        name: "empty",
+        what: "empty bucket: front frame 26 t → 18 t",
+        edits: &[(
+            "front_frame: (mass_kg: 26000.0, yaw_inertia_kgm2: 69000.0, cg_from_axle_m: 0.3)",
+            "front_frame: (mass_kg: 18000.0, yaw_inertia_kgm2: 48000.0, cg_from_axle_m: 0.5)",
+        )],
+    },
+];
+
+/// An estimator case: its group, name, physics variant and section.
+struct Case {
+    group: &'static str,
+    name: &'static str,
+    physics: &'static str,
+    estimator: &'static str,
+}
+
+const fn case(
+    group: &'static str,
+    name: &'static str,
+    physics: &'static str,
+    estimator: &'static str,
+) -> Case {
+    Case {
+        group,
+        name,
+        physics,
+        estimator,
+    }
+}
+
+/// Every case of the full report; the quick report keeps those marked in [`QUICK`].
+const CASES: &[Case] = &[
+    case("baseline", "noise only", "base", "()"),
+    case(
+        "articulation sensor",
+        "offset 0.5°",
+        "base",
+        "(steering: (offset_deg: 0.5))",
+    ),
+    case(
+        "articulation sensor",
+        "offset 1°",
+        "base",
+        "(steering: (offset_deg: 1.0))",
+    ),
+    case(
+        "articulation sensor",
+        "offset 2°",
+        "base",
+        "(steering: (offset_deg: 2.0))",
+    ),
+    case(
+        "articulation sensor",
+        "gain −10 %",
+        "base",
+        "(steering: (gain_error: -0.1))",
+    ),
+    case(
+        "articulation sensor",
+        "gain +10 %",
+        "base",
+        "(steering: (gain_error: 0.1))",
+    ),
+    case(
+        "articulation sensor",
+        "quantised 1°",
+        "base",
+        "(steering: (resolution_deg: 1.0))",
+    ),
+    case(
+        "odometry",
+        "scale −5 %",
+        "base",
+        "(odometry: (scale_error: -0.05))",
+    ),
+    case(
+        "odometry",
+        "scale +5 %",
+        "base",
+        "(odometry: (scale_error: 0.05))",
+    ),
+    case(
+        "hinge position",
+        "model l₁/l₂ = 1.5/2.1 m",
+        "base",
+        "(model_geometry: Some(Articulated(l1_m: 1.5, l2_m: 2.1)))",
+    ),
+    case(
+        "hinge position",
+        "model l₁/l₂ = 2.1/1.5 m",
+        "base",
+        "(model_geometry: Some(Articulated(l1_m: 2.1, l2_m: 1.5)))",
+    ),
+    case(
+        "fix reference point",
+        "fix 1 m behind the rear axle",
+        "base",
+        "(pose_fix: (offset_m: -1.0))",
+    ),
+    case(
+        "fix reference point",
+        "fix 2.4 m behind the rear axle",
+        "base",
+        "(pose_fix: (offset_m: -2.4))",
+    ),
+    case(
+        "fix reference point",
+        "fix at the hinge (1.8 m ahead)",
+        "base",
+        "(pose_fix: (offset_m: 1.8))",
+    ),
+    case(
+        "fix timing",
+        "latency 0.3 s",
+        "base",
+        "(pose_fix: (latency_s: 0.3))",
+    ),
+    case(
+        "tuning",
+        "slip walk 0.05°/√s",
+        "base",
+        "(tuning: (slip_walk_degps: 0.05))",
+    ),
+    case(
+        "tuning",
+        "slip walk 5°/√s",
+        "base",
+        "(tuning: (slip_walk_degps: 5.0))",
+    ),
+    case(
+        "tuning",
+        "gyro 0.05°/s added",
+        "base",
+        "(gyro: Some((sigma_degps: 0.05)))",
+    ),
+    case("speed", "2 m/s", "v2", "()"),
+    case("speed", "1 m/s", "v1", "()"),
+    case("speed", "0.5 m/s", "v0.5", "()"),
+    case(
+        "low-speed articulation",
+        "1 m/s, frames swinging ±20°",
+        "swing",
+        "()",
+    ),
+    case(
+        "low-speed articulation",
+        "1 m/s, swinging, latency 0.3 s",
+        "swing",
+        "(pose_fix: (latency_s: 0.3))",
+    ),
+    case("tyre relaxation", "σ = 1 m", "relaxation", "()"),
+    case(
+        "frame compliance",
+        "articulation 10× softer",
+        "compliance",
+        "()",
+    ),
+    case("floor", "rough ±20 %", "rough", "()"),
+    case("floor", "5° grade, 3° cross-slope", "slope", "()"),
+    case("load", "empty bucket", "empty", "()"),
+    case(
+        "combined",
+        "1 m/s, offset 1°",
+        "v1",
+        "(steering: (offset_deg: 1.0))",
+    ),
+    case(
+        "combined",
+        "1 m/s, fix 2.4 m behind",
+        "v1",
+        "(pose_fix: (offset_m: -2.4))",
+    ),
+    case(
+        "combined",
+        "1 m/s, fix 2.4 m behind, offset 1°",
+        "v1",
+        "(pose_fix: (offset_m: -2.4), steering: (offset_deg: 1.0))",
+    ),
+    case(
+        "combined",
+        "4 m/s, fix 2.4 m behind, gain +10 %",
+        "base",
+        "(pose_fix: (offset_m: -2.4), steering: (gain_error: 0.1))",
+    ),
+    case(
+        "combined",
+        "4 m/s, fix 1.3 m behind, gain −33 %",
+        "base",
+        "(pose_fix: (offset_m: -1.3), steering: (gain_error: -0.33))",
+    ),
+    case(
+        "combined",
+        "4 m/s, fix 2.0 m behind, model l₁ = l₂ = 2.7 m",
+        "base",
+        "(pose_fix: (offset_m: -2.0), model_geometry: Some(Articulated(l1_m: 2.7, l2_m: 2.7)))",
+    ),
+    case(
+        "combined",
+        "1 m/s, fix 2.3 m behind, model l₁ = l₂ = 2.7 m",
+        "v1",
+        "(pose_fix: (offset_m: -2.3), model_geometry: Some(Articulated(l1_m: 2.7, l2_m: 2.7)))",
+    ),
+    case(
+        "combined",
+        "4 m/s, fix 0.5 m behind, odometry −33 %",
+        "base",
+        "(pose_fix: (offset_m: -0.5), odometry: (scale_error: -0.33))",
+    ),
+    case(
+        "fix reference point",
+        "fix 2.4 m behind, R = 8 m",
+        "r8",
+        "(pose_fix: (offset_m: -2.4))",
+    ),
+    case(
+        "model length",
+        "model l₁ = l₂ = 2.7 m (1.5×)",
+        "base",
+        "(model_geometry: Some(Articulated(l1_m: 2.7, l2_m: 2.7)))",
+    ),
+];
+
+/// The cases of the quick report (the anchors of keys.csv).
+const QUICK: &[&str] = &["noise only", "offset 1°", "fix 2.4 m behind the rear axle"];
+
+/// One row of the report.
+struct Row {
+    group: &'static str,
+    name: &'static str,
+    what: String,
+    k_alpha: f64,
+    k_beta: f64,
+    est: EstimateSummary,
+}
+
+fn scenario_text(base: &str, p: &Physics, estimator: &str) -> String {
+    let mut t = base.to_string();
+    for (a, b) in p.edits {
+        debug_assert!(t.contains(a), "{a}");
+        t = t.replacen(a, b, 1);
+    }
+    t.replacen(
+        "analysis: (steady_after_s: 10.0),",
+        &format!("analysis: (steady_after_s: 10.0),\n    estimator: {estimator},"),
+        1,
+    )
+}
+
+/// Builds the report from `scenarios_dir/mine_turn.ron`.
+pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
+    let path = scenarios_dir.join("mine_turn.ron");
+    let base = std::fs::read_to_string(&path).at(&path)?;
+    let cases: Vec<&Case> = CASES
+        .iter()
+        .filter(|c| size == Size::Full || QUICK.contains(&c.name))
+        .collect();
+    let physics: Vec<&Physics> = PHYSICS
+        .iter()
+        .filter(|p| cases.iter().any(|c| c.physics == p.name))
+        .collect();
+    // One physics run per variant, then every estimator case over its trace.
+    let rows: Vec<Vec<Row>> = physics
+        .par_iter()
+        .map(|p| -> Result<Vec<Row>> {
+            let s = crate::scenario::parse(&scenario_text(&base, p, "()"))
+                .map_err(|e| crate::Error::from(e).context(p.name))?;
+            let trace =
+                simulate(&s).map_err(|e| crate::Error::Diverged(e.error).context(p.name))?;
+            let o = analyse_trace(&s, trace).map_err(|e| crate::Error::from(e).context(p.name))?;
+            let (ka, kb) = (
+                o.summary.k_alpha.unwrap_or(f64::NAN),
+                o.summary.k_beta.unwrap_or(f64::NAN),
+            );
+            let mut out = Vec::new();
+            for c in cases.iter().filter(|c| c.physics == p.name) {
+                let sc = crate::scenario::parse(&scenario_text(&base, p, c.estimator))
+                    .map_err(|e| crate::Error::from(e).context(c.name))?;
+                let spec = sc.estimator().expect("an estimator section");
+                let mut e = Estimator::new(spec, sc.sample_interval_s());
+                for x in &o.trace.samples {
+                    e.push(x);
+                }
+                out.push(Row {
+                    group: c.group,
+                    name: c.name,
+                    what: p.what.to_string(),
+                    k_alpha: ka,
+                    k_beta: kb,
+                    est: e.summary(),
+                });
+            }
+            Ok(out)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut rows: Vec<Row> = rows.into_iter().flatten().collect();
+    let order = |r: &Row| CASES.iter().position(|c| c.name == r.name).unwrap_or(0);
+    rows.sort_by_key(order);
+    Ok(write(rows, size))
+}
+
+fn distance(r: &Row) -> f64 {
+    match (r.est.k_alpha, r.est.k_beta) {
+        (Some(a), Some(b)) => (a - TARGET.0).hypot(b - TARGET.1),
+        _ => f64::INFINITY,
+    }
+}
+
+fn write(rows: Vec<Row>, size: Size) -> Report {
+    let mut rep = Report {
+        name: "lhd_slip".into(),
+        ..Default::default()
+    };
+    let header = [
+        "group",
+        "case",
+        "physics",
+        "k_alpha_emergent",
+        "k_beta_emergent",
+        "k_alpha_estimated",
+        "k_beta_estimated",
+        "alpha_estimated_mean_deg",
+        "beta_estimated_mean_deg",
+        "nees_mean",
+        "nis_mean",
+        "estimator_diverged_at_s",
+    ];
+    let csv_rows: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.group.to_string(),
+                r.name.to_string(),
+                r.what.clone(),
+                crate::format::num(r.k_alpha),
+                crate::format::num(r.k_beta),
+                crate::format::opt(r.est.k_alpha),
+                crate::format::opt(r.est.k_beta),
+                crate::format::opt(r.est.alpha_mean_deg),
+                crate::format::opt(r.est.beta_mean_deg),
+                crate::format::opt(r.est.nees_mean),
+                crate::format::opt(r.est.nis_mean),
+                crate::format::opt(r.est.diverged_at_s),
+            ]
+        })
+        .collect();
+    rep.files
+        .push(("candidates.csv".into(), csv_text(&header, &csv_rows)));
+    let md_rows: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.group.to_string(),
+                r.name.to_string(),
+                fixed(r.k_alpha, 3),
+                fixed(r.k_beta, 3),
+                fixed_opt(r.est.k_alpha, 3),
+                fixed_opt(r.est.k_beta, 3),
+                fixed_opt(r.est.nees_mean, 1),
+                r.est
+                    .diverged_at_s
+                    .map_or_else(String::new, |t| format!("diverged at {t} s")),
+            ]
+        })
+        .collect();
+    for r in &rows {
+        let key = r.name.replace(|c: char| !c.is_ascii_alphanumeric(), "_");
+        if QUICK.contains(&r.name) {
+            rep.keys
+                .push((format!("{key}_k_alpha_emergent"), r.k_alpha));
+            rep.keys.push((format!("{key}_k_beta_emergent"), r.k_beta));
+            if let (Some(a), Some(b)) = (r.est.k_alpha, r.est.k_beta) {
+                rep.keys.push((format!("{key}_k_alpha_estimated"), a));
+                rep.keys.push((format!("{key}_k_beta_estimated"), b));
+            }
+        }
+    }
+    let closest = rows
+        .iter()
+        .min_by(|a, b| distance(a).total_cmp(&distance(b)));
+    let mut md = String::new();
+    let _ = writeln!(md, "# Where the LHD's 66 % / 17 % come from\n");
+    let _ = writeln!(
+        md,
+        "The paper's only measured slip input, k_α = {:.2} %, k_β = {:.2} % for an articulated LHD, was estimated by Scheding et al. (1999) from navigation data with a statistical filter. Here the loader of `scenarios/mine_turn.ron` (46 t, l₁ = l₂ = 1.8 m, R = 15 m, 60 s, steady part from 10 s) carries seeded sensors and the EKF of `src/estimate/` (state x, y, θ, α, β; the paper's eq. (3) as the process model; 10 Hz pose fixes σ = 5 cm, 0.5°; odometry σ = 0.02 m/s; articulation sensor σ = 0.1°). Each candidate is applied alone at a physically plausible size, then in combination; the table sets the k̂ the filter reports (least squares of α̂ against the *read* articulation angle) against the emergent k of the same run (α against the true angle).\n",
+        TARGET.0 * 100.0,
+        TARGET.1 * 100.0
+    );
+    if size == Size::Quick {
+        let _ = writeln!(md, "(Quick run: anchor cases only.)\n");
+    }
+    let _ = writeln!(md, "{}", FINDINGS);
+    if let Some(c) = closest {
+        let _ = writeln!(
+            md,
+            "Closest case to (0.662, 0.166): **{} / {}**, k̂ = ({}, {}), distance {:.3}.\n",
+            c.group,
+            c.name,
+            fixed_opt(c.est.k_alpha, 3),
+            fixed_opt(c.est.k_beta, 3),
+            distance(c)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "{}",
+        md_table(
+            &[
+                "group",
+                "case",
+                "k_α emergent",
+                "k_β emergent",
+                "k̂_α",
+                "k̂_β",
+                "NEES",
+                "note"
+            ],
+            &md_rows
+        )
+    );
+    let _ = writeln!(
+        md,
+        "NEES is the filter's mean normalised estimation error squared over the steady part against the simulated truth (5 for a consistent filter; below 5 it over-states its σ, above it the error is a bias the filter does not know of). Data: `lhd_slip/candidates.csv`."
+    );
+    rep.markdown = md;
+    rep
+}
+
+/// The report's reading of the table, written after the full run (the
+/// figures quoted are the table's).
+const FINDINGS: &str = "## Findings
+
+1. **The estimator is unbiased with noise-only sensors.** k̂ = (0.084, 0.086) against the emergent (0.084, 0.087) here; over 16 noise seeds on a 30 s run the ensemble mean is within 1.5 standard errors (1.2 % of k) of the emergent k (`tests/estimator.rs`). Mean NEES 2.0 (χ²₅: 5; the filter over-states its σ of α and β by ~1.6×, conservative), NIS 2.8–2.9 (χ²₃: 3). The filter's own tuning hardly matters: a slip random walk of 0.05 to 5 °/√s moves k̂ by ≤ 0.002, and a gyro by 0.004.
+2. **No physical effect of the simulated loader comes near.** The emergent k is 0.08 at 4 m/s and falls as V² (0.019 at 2 m/s, 0.005 at 1 m/s, 0.001 at 0.5 m/s); tyre relaxation (σ = 1 m), a 10× softer articulation, a ±20 % rough floor, an empty bucket, frames swinging ±20° at walking pace each move k by ≤ 0.01, a 5° grade with 3° cross-slope by +0.024. kα ≈ kβ throughout (the CG sits near mid-wheelbase of each frame): none gives the split.
+3. **A pose-fix reference point off the rear axle gives a constant slip percentage.** Taking a point d behind the rear axle for the rear-axle midpoint adds d·θ̇/V = d/R to α̂, and the yaw-rate constraint of eq. (3) passes it on to β̂ equally; since R·γ ≈ l₁ + l₂ for RS, the added k is d/(l₁ + l₂) at every radius and speed: +0.28 per metre (0.77/0.76 at d = 2.4 m at R = 15 m, 0.74/0.71 at R = 8 m, 0.67/0.66 at 1 m/s where the true slip is 0.005). That is exactly the paper's model — slip proportional to γ, independent of speed — produced by geometry, not by tyres. It raises kα and kβ together; it cannot split them.
+4. **The split kα − kβ ≈ 0.50 needs a yaw-rate mismatch of ~50 %.** What α̂ − β̂ absorbs is the difference between the yaw rate the fixes show and the one eq. (3) predicts from the read V, γ and the model's l₁ + l₂. An articulation-sensor gain error g gives (kα − kβ) → (kα − kβ − g)/(1 + g), so 0.50 needs g = −33 %; an odometry scale error needs −33 %; the model's l₁ + l₂ needs to be 1.5× the machine's (5.4 m for 3.6 m). A 1° articulation offset adds only +0.06 to kβ (it enters β, not α: k̂β 0.148, 0.203 at 1°, 2°), a ±10 % gain +0.083 / −0.10 on kβ, ±5 % odometry ∓0.075 on kα; moving the hinge at fixed l₁ + l₂ (1.5/2.1 m either way) changes nothing (≤ 0.003); a 0.3 s fix latency nothing in a steady turn (but NEES 8900: the filter is badly inconsistent while reporting the right k).
+5. **Combinations that reproduce (0.66, 0.17):** a fix point 1.3 m behind the rear axle with a −33 % articulation gain error (k̂ = 0.673, 0.171), or a point 2.0 m behind with a model 1.5× too long (0.652, 0.130) — at 4 m/s or 1 m/s alike, since the physical slip is a small part of it. Both need one error far beyond a calibrated sensor (a third of the articulation angle; half the frame length). Within plausible sizes (offset ≤ 2°, gain and scale ≤ 10 %, fix point within the machine, latency ≤ 0.3 s) the filter reports at most kβ ≈ 0.2 from sensor errors and any common kα = kβ from the fix point; kα ≫ kβ does not arise.
+
+**What it means.** The LHD's 66 %/17 % are not a tyre property that cosim's loader can reproduce: its tyres give 0.5–8 % at 1–4 m/s, falling as V². An estimated percentage of that size is most plausibly an estimation artefact — a navigation point that is not the rear-axle midpoint of the model (which looks exactly like a speed-independent slip percentage) plus a large mismatch between the yaw rate and the model's articulation kinematics. The paper's Fig. 10 case III, built on these values, therefore shows the PER of a vehicle model whose slip is mostly the filter's bookkeeping: ranking geometries on it compares the artefact, not the tyres. Anyone using an estimated percentage should state the reference point and the calibration of γ, V and l₁ + l₂ the filter used, and check k at two speeds: a physical slip angle grows with V², an artefact of the reference point does not.
+";
