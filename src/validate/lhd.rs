@@ -384,8 +384,142 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let mut rows: Vec<Row> = rows.into_iter().flatten().collect();
     let order = |r: &Row| CASES.iter().position(|c| c.name == r.name).unwrap_or(0);
     rows.sort_by_key(order);
-    Ok(write(rows, size))
+    let mut rep = write(rows, size);
+    if size == Size::Full {
+        hunter(scenarios_dir, &mut rep)?;
+    }
+    Ok(rep)
 }
+
+/// Steering gain errors tried on the Hunter SE logs.
+const HUNTER_GAINS: [f64; 3] = [0.0, -0.1, -0.2];
+
+/// The estimator over the Hunter SE skidpad logs (`data/hunter_se/`,
+/// spec `scenarios/logs/hunter_se.ron`): the pose is the fix (10 Hz,
+/// σ = 1 cm, 0.5°), the pose-differentiated speed the odometry, γ = the
+/// spec's steering map the articulation... the steering sensor, read with
+/// a gain error of 0, −10 % or −20 %.
+fn hunter(scenarios_dir: &Path, rep: &mut Report) -> Result<()> {
+    let spec_path = scenarios_dir.join("logs/hunter_se.ron");
+    let data = scenarios_dir.join("../data/hunter_se");
+    if !spec_path.is_file() || !data.is_dir() {
+        return Ok(());
+    }
+    let spec = crate::log::spec::load_spec(&spec_path)?;
+    let mut paths: Vec<_> = std::fs::read_dir(&data)
+        .at(&data)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("skidpad") && n.ends_with(".csv"))
+        })
+        .collect();
+    paths.sort();
+    let (plans, reference) = crate::measured::logs::prepare(&paths, &spec)?;
+    let geometry = spec.geometry();
+    let rows = plans
+        .par_iter()
+        .map(|plan| -> Result<Vec<String>> {
+            let log = crate::measured::logs::load(plan, &spec, reference)?;
+            let trace = log.trace();
+            let samples = &trace.samples;
+            let a = crate::analysis::analyse(&geometry, samples, plan.steady_after_s, None, None)?;
+            let sum = crate::analysis::Summary::new(&plan.name, "", "", &a, 0.0);
+            let n = samples.len().max(2);
+            let dt = (samples[n - 1].t_s - samples[0].t_s) / (n - 1) as f64;
+            let mut row = vec![
+                plan.name.clone(),
+                fixed(sum.v_mean_mps, 2),
+                fixed(sum.steering_deg, 1),
+                fixed_opt(sum.k_alpha, 3),
+                fixed_opt(sum.k_beta, 3),
+            ];
+            for g in HUNTER_GAINS {
+                let spec = crate::estimate::EstimatorSpec {
+                    seed: 1,
+                    model_geometry: geometry,
+                    pose_fix: crate::estimate::PoseFixSpec {
+                        rate_hz: (1.0 / dt).min(10.0),
+                        sigma_xy_m: 0.01,
+                        sigma_theta_rad: 0.5f64.to_radians(),
+                        latency_s: 0.0,
+                        offset_m: 0.0,
+                    },
+                    odometry: crate::estimate::OdometrySpec {
+                        sigma_mps: 0.02,
+                        scale_error: 0.0,
+                        resolution_mps: 0.0,
+                    },
+                    steering: crate::estimate::SteeringSensorSpec {
+                        sigma_rad: 0.1f64.to_radians(),
+                        offset_rad: 0.0,
+                        gain_error: g,
+                        resolution_rad: 0.0,
+                    },
+                    gyro: None,
+                    tuning: crate::estimate::TuningSpec {
+                        slip_walk_radps: 0.5f64.to_radians(),
+                        position_walk_mps: 0.01,
+                        heading_walk_radps: 0.05f64.to_radians(),
+                    },
+                    steady_after_s: plan.steady_after_s,
+                };
+                let mut e = Estimator::new(&spec, dt);
+                for x in samples {
+                    e.push(x);
+                }
+                let es = e.summary();
+                row.push(fixed_opt(es.k_alpha, 3));
+                row.push(fixed_opt(es.k_beta, 3));
+            }
+            Ok(row)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let header = [
+        "log",
+        "v_mean_mps",
+        "steering_deg",
+        "k_alpha_log",
+        "k_beta_log",
+        "k_alpha_estimated",
+        "k_beta_estimated",
+        "k_alpha_estimated_gain_m10",
+        "k_beta_estimated_gain_m10",
+        "k_alpha_estimated_gain_m20",
+        "k_beta_estimated_gain_m20",
+    ];
+    rep.files
+        .push(("hunter_se.csv".into(), csv_text(&header, &rows)));
+    let _ = writeln!(
+        rep.markdown,
+        "\n## The same estimator on the Hunter SE logs\n\n{HUNTER}\n{}",
+        md_table(
+            &[
+                "log",
+                "V (m/s)",
+                "γ (deg)",
+                "k_α log",
+                "k_β log",
+                "k̂_α",
+                "k̂_β",
+                "k̂_α, gain −10 %",
+                "k̂_β, gain −10 %",
+                "k̂_α, gain −20 %",
+                "k̂_β, gain −20 %"
+            ],
+            &rows
+        )
+    );
+    Ok(())
+}
+
+/// The reading of the Hunter SE table.
+const HUNTER: &str = "The 25 skidpad logs of `data/hunter_se/` (spec `scenarios/logs/hunter_se.ron`): the logged pose is the fix (10 Hz, σ = 1 cm, 0.5° added), the pose-differentiated speed the odometry, the spec's steering map the steering sensor, read as logged or with a −10 % / −20 % gain error (the sensor reads 0.9 γ, 0.8 γ). `k log` is `cosim log`'s fit of the differentiated slip.
+
+- **What k the estimator reports:** the same as the differentiator, to ≤ 0.002 on every log: k̂_α ≈ 0 (−0.004 to 0.071), k̂_β = 0.14–0.38, all the apparent slip at the front axle, k̂_β growing with speed (0.16 at 0.6 m/s to 0.38 at 3.5 m/s at γ = 6°).
+- **Does a steering-gain error explain it?** Only its speed-independent part. Reading γ with a −10 % gain lowers k̂_β by 0.07–0.10 on every log (the yaw-rate mismatch moves from β̂ into the steering), −20 % by 0.16–0.21; a gain of ≈ 0.85 (−14 to −16 %) takes k̂_β to 0 on the slowest circles (0.6 m/s; extrapolated to V = 0 the README finds ≈ 0.9, its kinematic ≈ 11 %), but the growth of ≈ +0.09 per m/s stays in every column. A gain error is one candidate for the V → 0 part (with a wheelbase error, which the filter cannot tell from it); the speed-proportional part is slip (or a speed-dependent steering compliance), not calibration.
+- For the LHD question this is the sign that matters: on a real vehicle, the estimator puts a γ-calibration error into β̂, not α̂ — as on the simulated loader — so a kα ≫ kβ split does not come from the steering sensor.";
 
 fn distance(r: &Row) -> f64 {
     match (r.est.k_alpha, r.est.k_beta) {
