@@ -396,9 +396,9 @@ const HUNTER_GAINS: [f64; 3] = [0.0, -0.1, -0.2];
 
 /// The estimator over the Hunter SE skidpad logs (`data/hunter_se/`,
 /// spec `scenarios/logs/hunter_se.ron`): the pose is the fix (10 Hz,
-/// σ = 1 cm, 0.5°), the pose-differentiated speed the odometry, γ = the
-/// spec's steering map the articulation... the steering sensor, read with
-/// a gain error of 0, −10 % or −20 %.
+/// σ = 1 cm, 0.5°), the pose-differentiated speed the odometry, the
+/// spec's steering map the steering sensor, read with a gain error of 0,
+/// −10 % or −20 %.
 fn hunter(scenarios_dir: &Path, rep: &mut Report) -> Result<()> {
     let spec_path = scenarios_dir.join("logs/hunter_se.ron");
     let data = scenarios_dir.join("../data/hunter_se");
@@ -653,7 +653,7 @@ fn write(rows: Vec<Row>, size: Size) -> Report {
 const FINDINGS: &str = "## Findings
 
 1. **The estimator is unbiased with noise-only sensors.** k̂ = (0.084, 0.086) against the emergent (0.084, 0.087) here; over 16 noise seeds on a 30 s run the ensemble mean is within 1.5 standard errors (1.2 % of k) of the emergent k (`tests/estimator.rs`). Mean NEES 2.0 (χ²₅: 5; the filter over-states its σ of α and β by ~1.6×, conservative), NIS 2.8–2.9 (χ²₃: 3). The filter's own tuning hardly matters: a slip random walk of 0.05 to 5 °/√s moves k̂ by ≤ 0.002, and a gyro by 0.004.
-2. **No physical effect of the simulated loader comes near.** The emergent k is 0.08 at 4 m/s and falls as V² (0.019 at 2 m/s, 0.005 at 1 m/s, 0.001 at 0.5 m/s); tyre relaxation (σ = 1 m), a 10× softer articulation, a ±20 % rough floor, an empty bucket, frames swinging ±20° at walking pace each move k by ≤ 0.01, a 5° grade with 3° cross-slope by +0.024. kα ≈ kβ throughout (the CG sits near mid-wheelbase of each frame): none gives the split.
+2. **No physical effect of the simulated loader comes near.** The emergent k is 0.08 at 4 m/s and falls as V² (0.019 at 2 m/s, 0.005 at 1 m/s, 0.001 at 0.5 m/s); tyre relaxation (σ = 1 m), a 10× softer articulation, a ±20 % rough floor, an empty bucket, frames swinging ±20° at walking pace each move k by ≤ 0.01, a 5° grade with 3° cross-slope by +0.024. kα ≈ kβ throughout (both axles have the same cornering stiffness per unit nominal load, 6.0 /rad, on frames of equal length): none gives the split.
 3. **A pose-fix reference point off the rear axle gives a constant slip percentage.** Taking a point d behind the rear axle for the rear-axle midpoint adds d·θ̇/V = d/R to α̂, and the yaw-rate constraint of eq. (3) passes it on to β̂ equally; since R·γ ≈ l₁ + l₂ for RS, the added k is d/(l₁ + l₂) at every radius and speed: +0.28 per metre (0.77/0.76 at d = 2.4 m at R = 15 m, 0.74/0.71 at R = 8 m, 0.67/0.66 at 1 m/s where the true slip is 0.005). That is exactly the paper's model — slip proportional to γ, independent of speed — produced by geometry, not by tyres. It raises kα and kβ together; it cannot split them.
 4. **The split kα − kβ ≈ 0.50 needs a yaw-rate mismatch of ~50 %.** What α̂ − β̂ absorbs is the difference between the yaw rate the fixes show and the one eq. (3) predicts from the read V, γ and the model's l₁ + l₂. An articulation-sensor gain error g gives (kα − kβ) → (kα − kβ − g)/(1 + g), so 0.50 needs g = −33 %; an odometry scale error needs −33 %; the model's l₁ + l₂ needs to be 1.5× the machine's (5.4 m for 3.6 m). A 1° articulation offset adds only +0.06 to kβ (it enters β, not α: k̂β 0.148, 0.203 at 1°, 2°), a ±10 % gain +0.083 / −0.10 on kβ, ±5 % odometry ∓0.075 on kα; moving the hinge at fixed l₁ + l₂ (1.5/2.1 m either way) changes nothing (≤ 0.003); a 0.3 s fix latency nothing in a steady turn (but NEES 8900: the filter is badly inconsistent while reporting the right k).
 5. **Combinations that reproduce (0.66, 0.17):** a fix point 1.3 m behind the rear axle with a −33 % articulation gain error (k̂ = 0.673, 0.171), or a point 2.0 m behind with a model 1.5× too long (0.652, 0.130) — at 4 m/s or 1 m/s alike, since the physical slip is a small part of it. Both need one error far beyond a calibrated sensor (a third of the articulation angle; half the frame length). Within plausible sizes (offset ≤ 2°, gain and scale ≤ 10 %, fix point within the machine, latency ≤ 0.3 s) the filter reports at most kβ ≈ 0.2 from sensor errors and any common kα = kβ from the fix point; kα ≫ kβ does not arise.
