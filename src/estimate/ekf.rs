@@ -7,10 +7,11 @@
 //! driven by the *measured* inputs u = (V, γ, γ̇): V and γ the mean of the
 //! two readings (a first-order hold), γ̇ = (γ_k − γ_{k−1})/h. α and β are
 //! random walks, α̇ = w_α, β̇ = w_β. One classical Runge–Kutta step of
-//! length h gives x_k = Φ(x_{k−1}, u); its Jacobians F = ∂Φ/∂x and
-//! G = ∂Φ/∂u are central finite differences (steps 1e-7 in each state and
-//! input, well inside the model's smooth range; the model is
-//! three-geometry generic so analytic forms would be written three times).
+//! length h gives x_k = Φ(x_{k−1}, u); its Jacobians are taken to first
+//! order, F = I + h ∂f/∂x and G = h ∂f/∂u, with ∂f by central finite
+//! differences (steps 1e-7 in each state and input, well inside the
+//! model's smooth range; the model is three-geometry generic so analytic
+//! forms would be written three times).
 //!
 //! P⁻ = F P Fᵀ + G Σ_u Gᵀ + diag(q_p², q_p², q_θ², q_s², q_s²)·h, with
 //! Σ_u = diag(σ_V²/2, σ_γ²/2, 2σ_γ²/h²): the sensors' white noise
@@ -181,14 +182,17 @@ impl Estimator {
             (r.gamma_rad - prev.gamma_rad) / h,
         ];
         let x1 = self.phi(&self.x, u, h)?;
-        let mut f = M5::zeros();
+        // F = I + h ∂f/∂x and G = h ∂f/∂u at the start of the step: the
+        // RK4 step's own Jacobians differ by O(h²), far below the noise the
+        // covariance carries, at a quarter of the model evaluations.
+        let mut f = M5::identity();
         for j in 0..5 {
             let mut a = self.x;
             let mut b = self.x;
             a[j] += FD_STEP;
             b[j] -= FD_STEP;
-            let col = (self.phi(&a, u, h)? - self.phi(&b, u, h)?) / (2.0 * FD_STEP);
-            f.set_column(j, &col);
+            let col = (self.rates(&a, u)? - self.rates(&b, u)?) * (h / (2.0 * FD_STEP));
+            f += col * V5::ith(j, 1.0).transpose();
         }
         let o = &self.spec.odometry;
         let st = &self.spec.steering;
@@ -203,7 +207,7 @@ impl Estimator {
             let mut b = u;
             a[i] += FD_STEP;
             b[i] -= FD_STEP;
-            let g = (self.phi(&self.x, a, h)? - self.phi(&self.x, b, h)?) / (2.0 * FD_STEP);
+            let g = (self.rates(&self.x, a)? - self.rates(&self.x, b)?) * (h / (2.0 * FD_STEP));
             q += g * g.transpose() * *s2;
         }
         let t = &self.spec.tuning;

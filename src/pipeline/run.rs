@@ -259,8 +259,10 @@ impl Spill {
         estimate: Option<&Option<Estimate>>,
     ) -> Result<()> {
         if let (Some((p, w)), Some(e)) = (self.estimates.as_mut(), estimate) {
-            w.write_all(csv_line(&trace_csv::estimate_cells(e.as_ref())).as_bytes())
-                .at(p)?;
+            // Numbers and empty cells only: no quoting needed.
+            let mut line = trace_csv::estimate_cells(e.as_ref()).join(",");
+            line.push('\n');
+            w.write_all(line.as_bytes()).at(p)?;
         }
         let mut cells = trace_csv::row(x, names, None);
         for p in [points.replay, points.ideal] {
