@@ -471,55 +471,22 @@ fn violations(f: &LogSpecFile) -> Vec<Violation> {
     out
 }
 
-/// Largest log-spec file accepted (bytes).
-pub const MAX_SPEC_BYTES: u64 = 1 << 20;
-
 /// Reads, parses and checks a log spec; errors are `FILE:LINE:COL: message`.
 pub fn load_spec(path: &Path) -> Result<LogSpec, ScenarioError> {
-    let err = |line, col, message: String| ScenarioError {
-        file: path.to_path_buf(),
-        line,
-        col,
-        message,
-        field: None,
-        valid_range: None,
-    };
-    let meta =
-        std::fs::metadata(path).map_err(|e| err(1, 1, format!("cannot read the file: {e}")))?;
-    if meta.len() > MAX_SPEC_BYTES {
-        return Err(err(
-            1,
-            1,
-            format!(
-                "file is {} bytes; a log spec may be at most {MAX_SPEC_BYTES}",
-                meta.len()
-            ),
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| err(1, 1, format!("cannot read the file: {e}")))?;
-    let text = std::str::from_utf8(&bytes)
-        .map_err(|_| err(1, 1, "invalid UTF-8: a log spec must be UTF-8 text".into()))?;
-    parse_spec(text, path)
+    let text = crate::scenario::read_text(path, "log spec")?;
+    parse_spec(&text, path)
 }
 
 /// Parses and checks log-spec text read from `path`.
 pub fn parse_spec(text: &str, path: &Path) -> Result<LogSpec, ScenarioError> {
-    let located = |line, col, message| ScenarioError {
-        file: path.to_path_buf(),
-        line,
-        col,
-        message,
-        field: None,
-        valid_range: None,
-    };
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let file: LogSpecFile = options
-        .from_str(text)
-        .map_err(|e| located(e.span.start.line, e.span.start.col, e.code.to_string()))?;
+    let file: LogSpecFile = crate::scenario::from_ron(text, path)?;
     LogSpec::from_file(file, path.to_path_buf()).map_err(|v| {
         let pos = FieldPositions::scan(text).find(&v.path);
-        located(pos.line, pos.col, v.message)
+        ScenarioError {
+            field: Some(v.path),
+            valid_range: v.valid_range,
+            ..ScenarioError::at(path, pos.line, pos.col, v.message)
+        }
     })
 }
 

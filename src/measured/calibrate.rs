@@ -142,12 +142,8 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
             valid_range: None,
         })
     };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| located(1, 1, format!("cannot read the file: {e}")))?;
-    let file: CalibrationFile = ron::Options::default()
-        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-        .from_str(&text)
-        .map_err(|e| located(e.span.start.line, e.span.start.col, e.code.to_string()))?;
+    let text = crate::scenario::read_text(path, "calibration file")?;
+    let file: CalibrationFile = crate::scenario::from_ron(&text, path)?;
     let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(&text).find(p);
     if file.free.is_empty() {
         let p = pos("free");

@@ -484,16 +484,26 @@ fn tyre(t: &TyreFile) -> TyreModel {
     }
 }
 
-/// Reads, parses and checks a scenario file.
-pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let err = |line, col, message: String| ScenarioError {
-        file: path.to_path_buf(),
-        line,
-        col,
-        message,
-        field: None,
-        valid_range: None,
-    };
+impl ScenarioError {
+    /// An error at `line`:`col` of `file`, without a field.
+    pub fn at(file: &Path, line: usize, col: usize, message: String) -> Self {
+        Self {
+            file: file.to_path_buf(),
+            line,
+            col,
+            message,
+            field: None,
+            valid_range: None,
+        }
+    }
+}
+
+/// Reads a hand-written RON file — a scenario, sweep, log spec or
+/// calibration file, named by `kind` in the messages: at most
+/// [`MAX_FILE_BYTES`], UTF-8 (an invalid byte is located at its line and
+/// column).
+pub fn read_text(path: &Path, kind: &str) -> Result<String, ScenarioError> {
+    let err = |line, col, message: String| ScenarioError::at(path, line, col, message);
     let meta =
         std::fs::metadata(path).map_err(|e| err(1, 1, format!("cannot read the file: {e}")))?;
     if meta.len() > MAX_FILE_BYTES as u64 {
@@ -501,26 +511,48 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
             1,
             1,
             format!(
-                "file is {} bytes; a scenario may be at most {MAX_FILE_BYTES} bytes",
+                "file is {} bytes; a {kind} may be at most {MAX_FILE_BYTES} bytes",
                 meta.len()
             ),
         ));
     }
     let bytes = std::fs::read(path).map_err(|e| err(1, 1, format!("cannot read the file: {e}")))?;
-    let text = match std::str::from_utf8(&bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            let good = &bytes[..e.valid_up_to()];
-            let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
-            let col = good.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
-            return Err(err(
-                line,
-                col,
-                "invalid UTF-8: a scenario must be UTF-8 text".into(),
-            ));
-        }
-    };
-    parse(text).map_err(|e| ScenarioError {
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let good = &bytes[..e.utf8_error().valid_up_to()];
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let col = good.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
+        err(
+            line,
+            col,
+            format!("invalid UTF-8: a {kind} must be UTF-8 text"),
+        )
+    })
+}
+
+/// Parses RON text (with implicit `Some`, as every cosim file) into `T`; a
+/// syntax or type error is located in `file`.
+pub fn from_ron<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &Path,
+) -> Result<T, ScenarioError> {
+    ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .from_str(text)
+        .map_err(|e| {
+            ScenarioError::at(
+                file,
+                e.span.start.line,
+                e.span.start.col,
+                e.code.to_string(),
+            )
+        })
+}
+
+/// Reads, parses and checks a scenario file.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let text = read_text(path, "scenario")?;
+    parse(&text).map_err(|e| ScenarioError {
         file: path.to_path_buf(),
         ..e
     })
@@ -531,25 +563,14 @@ pub const TEXT_ORIGIN: &str = "<scenario text>";
 
 /// Parses and checks scenario text; the error's file is [`TEXT_ORIGIN`].
 pub fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-    let located = |line, col, message| ScenarioError {
-        file: PathBuf::from(TEXT_ORIGIN),
-        line,
-        col,
-        message,
-        field: None,
-        valid_range: None,
-    };
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
-    let file: ScenarioFile = options
-        .from_str(text)
-        .map_err(|e| located(e.span.start.line, e.span.start.col, e.code.to_string()))?;
+    let origin = Path::new(TEXT_ORIGIN);
+    let file: ScenarioFile = from_ron(text, origin)?;
     Scenario::from_file(file).map_err(|v| {
         let pos = FieldPositions::scan(text).find(&v.path);
         ScenarioError {
             field: Some(v.path),
             valid_range: v.valid_range,
-            ..located(pos.line, pos.col, v.message)
+            ..ScenarioError::at(origin, pos.line, pos.col, v.message)
         }
     })
 }

@@ -151,12 +151,8 @@ impl Plan {
             field: None,
             valid_range: None,
         };
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| err(1, 1, format!("cannot read the sweep file: {e}")))?;
-        let sweep: SweepFile = ron::Options::default()
-            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
-            .from_str(&text)
-            .map_err(|e| err(e.span.start.line, e.span.start.col, e.code.to_string()))?;
+        let text = crate::scenario::read_text(path, "sweep file")?;
+        let sweep: SweepFile = crate::scenario::from_ron(&text, path)?;
         let at = |field: &str| crate::scenario::locate::FieldPositions::scan(&text).find(field);
         let fail = |field: &str, message: String| {
             let p = at(field);
