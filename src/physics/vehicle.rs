@@ -30,6 +30,39 @@ pub struct BodySpec {
     pub cg_from_axle_m: f64,
 }
 
+impl BodySpec {
+    /// The two RS frames (front, rear) that reproduce a rigid body of mass
+    /// `m` (kg), yaw inertia `i` about its CG (kg·m²) and CG `x` (m) ahead of
+    /// the rear axle, with l₁ = `l1`, l₂ = `l2` (m), L = l₁ + l₂: each
+    /// frame's CG at c = min(L/8, l₁, l₂) from its own axle, m₁ from
+    /// m₁(L − c) + m₂c = m x (kept within 5–95 % of m: a CG outside the
+    /// frames' reach becomes the nearest reachable one), and the frames' own
+    /// inertias sharing, by mass, what the parallel-axis terms leave of I
+    /// (at least 5 % of it). Used by `cosim rank` and the validation reports.
+    pub fn frames_for(m: f64, i: f64, x: f64, l1: f64, l2: f64) -> [BodySpec; 2] {
+        let l = l1 + l2;
+        let c = (l / 8.0).min(l1).min(l2);
+        // Front frame CG at L − c from the rear axle, rear frame CG at c.
+        let m1 = (m * (x - c) / (l - 2.0 * c)).clamp(0.05 * m, 0.95 * m);
+        let m2 = m - m1;
+        let combined = (m1 * (l - c) + m2 * c) / m;
+        let (d1, d2) = ((l - c) - combined, combined - c);
+        let own = (i - m1 * d1 * d1 - m2 * d2 * d2).max(0.05 * i);
+        [
+            BodySpec {
+                mass_kg: m1,
+                yaw_inertia_kgm2: own * m1 / m,
+                cg_from_axle_m: c,
+            },
+            BodySpec {
+                mass_kg: m2,
+                yaw_inertia_kgm2: own * m2 / m,
+                cg_from_axle_m: c,
+            },
+        ]
+    }
+}
+
 /// Which axles the speed controller drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -96,33 +96,6 @@ impl RankRow {
     }
 }
 
-/// RS frames (mass kg, yaw inertia kg·m², CG from own axle m) with the
-/// combined mass `m`, CG `x` ahead of the rear axle and yaw inertia `i` of a
-/// rigid body of wheelbase `l`, l₁ = `l1`, l₂ = `l2`: each frame's CG at
-/// 1/8 of L from its axle; m₁ from m₁(L − c₁) + m₂c₂ = m x.
-pub fn frames_for(m: f64, i: f64, x: f64, l1: f64, l2: f64) -> [BodySpec; 2] {
-    let l = l1 + l2;
-    let c = (l / 8.0).min(l1).min(l2);
-    // Front frame CG at L − c from the rear axle, rear frame CG at c.
-    let m1 = (m * (x - c) / (l - 2.0 * c)).clamp(0.05 * m, 0.95 * m);
-    let m2 = m - m1;
-    let combined = (m1 * (l - c) + m2 * c) / m;
-    let (d1, d2) = ((l - c) - combined, combined - c);
-    let own = (i - m1 * d1 * d1 - m2 * d2 * d2).max(0.05 * i);
-    [
-        BodySpec {
-            mass_kg: m1,
-            yaw_inertia_kgm2: own * m1 / m,
-            cg_from_axle_m: c,
-        },
-        BodySpec {
-            mass_kg: m2,
-            yaw_inertia_kgm2: own * m2 / m,
-            cg_from_axle_m: c,
-        },
-    ]
-}
-
 /// An articulation servo for a vehicle of mass `m` (kg): the stiffness and
 /// torque of `scenarios/mine_turn.ron`'s 46 t loader (5e6 N·m/rad,
 /// 3.5e5 N·m, damping 0.1 s of stiffness), scaled with the mass.
@@ -183,7 +156,7 @@ pub fn matched_scenario(
         match geometry {
             Geometry::Articulated { l1_m, l2_m } => {
                 if !v.geometry.is_articulated() {
-                    let [front, rear] = frames_for(m, i, x, l1_m, l2_m);
+                    let [front, rear] = BodySpec::frames_for(m, i, x, l1_m, l2_m);
                     veh.front_frame = Some(front);
                     veh.rear_frame = Some(rear);
                     veh.articulation = servo_for(m);

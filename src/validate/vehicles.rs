@@ -6,6 +6,7 @@
 //! inertia equal the rigid body's.
 
 use crate::kinematics::geometry::GeometryKind;
+use crate::physics::vehicle::BodySpec;
 use crate::scenario::{parse, Scenario, ScenarioError};
 
 /// Parameters of a validation run.
@@ -83,19 +84,19 @@ impl VehicleParams {
         }
     }
 
-    /// RS frame masses, CG offsets and inertias that reproduce the rigid
-    /// body's mass, CG and yaw inertia: l₁ = l₂ = L/2, frame CGs at L/8 from
-    /// their axles, m₁ from m₁(L − c₁) + m₂c₂ = m x, and the frames' own
-    /// inertias sharing, by mass, what the parallel-axis terms leave of I.
+    /// RS frames (mass kg, yaw inertia kg·m², CG from own axle m) that
+    /// reproduce the rigid body's mass, CG and yaw inertia with
+    /// l₁ = l₂ = L/2: [`BodySpec::frames_for`], the rule `cosim rank` uses.
     pub fn frames(&self) -> [(f64, f64, f64); 2] {
-        let (m, l, x) = (self.mass_kg, self.wheelbase_m, self.cg_ahead_of_rear_m);
-        let c = l / 8.0;
-        let m1 = m * (x - c) / (l - 2.0 * c);
-        let m2 = m - m1;
-        let (d1, d2) = ((l - c) - x, x - c);
-        let own =
-            (self.yaw_inertia_kgm2 - m1 * d1 * d1 - m2 * d2 * d2).max(0.05 * self.yaw_inertia_kgm2);
-        [(m1, own * m1 / m, c), (m2, own * m2 / m, c)]
+        let l = self.wheelbase_m;
+        BodySpec::frames_for(
+            self.mass_kg,
+            self.yaw_inertia_kgm2,
+            self.cg_ahead_of_rear_m,
+            l / 2.0,
+            l / 2.0,
+        )
+        .map(|b| (b.mass_kg, b.yaw_inertia_kgm2, b.cg_from_axle_m))
     }
 
     /// The scenario text.
