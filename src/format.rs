@@ -52,6 +52,15 @@ pub fn csv_text<S: AsRef<str>>(header: &[S], rows: &[Vec<String>]) -> String {
     String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("UTF-8 cells")
 }
 
+/// One CSV record as text with its `\n`, quoted by the csv crate's rules:
+/// [`csv_text`]'s row, for files written a line at a time.
+pub fn csv_line<S: AsRef<[u8]>>(cells: &[S]) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    // Writing to a Vec cannot fail: the only errors are I/O errors.
+    w.write_record(cells).expect("in-memory CSV");
+    String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("UTF-8 cells")
+}
+
 /// A markdown table; `|` in a cell is escaped.
 pub fn md_table<S: AsRef<str>>(header: &[S], rows: &[Vec<String>]) -> String {
     let head: Vec<&str> = header.iter().map(AsRef::as_ref).collect();

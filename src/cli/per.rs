@@ -5,7 +5,7 @@ use std::io::Write;
 use anyhow::Result;
 
 use super::BadInput;
-use crate::format::num;
+use crate::format::{num, opt};
 use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::{ideal_radius, per_k, steering_for_radius, KinematicsError};
 
@@ -164,7 +164,6 @@ pub const HEADER: [&str; 9] = [
 
 /// The CSV cells of a row.
 pub fn cells(r: &PerRow) -> [String; 9] {
-    let opt = |x: Option<f64>| x.map_or(String::new(), num);
     [
         r.geometry.name().to_string(),
         opt(r.radius_m),

@@ -369,16 +369,7 @@ impl LogSpec {
 }
 
 fn check(out: &mut Vec<Violation>, path: &str, value: f64, range: Range) {
-    if !range.contains(value) {
-        out.push(Violation {
-            path: path.into(),
-            message: format!(
-                "{path} = {} is outside its valid range {range}",
-                crate::scenario::range::readable(value)
-            ),
-            valid_range: Some(range.to_string()),
-        });
-    }
+    out.extend(range.violation(path, value, None));
 }
 
 fn check_column(out: &mut Vec<Violation>, path: &str, c: &ColumnRef, header: bool) {

@@ -132,16 +132,8 @@ pub struct Calibration {
 
 /// Reads and checks a calibration file and the spec it applies to.
 pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
-    let located = |line, col, message: String| {
-        Error::Scenario(ScenarioError {
-            file: path.to_path_buf(),
-            line,
-            col,
-            message,
-            field: None,
-            valid_range: None,
-        })
-    };
+    let located =
+        |line, col, message: String| Error::Scenario(ScenarioError::at(path, line, col, message));
     let text = crate::scenario::read_text(path, "calibration file")?;
     let file: CalibrationFile = crate::scenario::from_ron(&text, path)?;
     let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(&text).find(p);

@@ -11,6 +11,7 @@ use crate::analysis::{
 };
 use crate::error::IoContext;
 use crate::estimate::{Estimate, Estimator};
+use crate::format::csv_line;
 use crate::report::output::StagedDir;
 use crate::report::{run_folder, trace_csv};
 use crate::scenario::Scenario;
@@ -208,14 +209,6 @@ pub fn run_to_folder_watched(
     };
     run_folder::write_summary_and_report(&stage, s, &trace, &analysis, &summary)?;
     Ok((stage.commit()?, summary))
-}
-
-/// One CSV record as text, quoted by the csv crate's rules, with its `\n`.
-fn csv_line<S: AsRef<[u8]>>(cells: &[S]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    // Writing to a Vec cannot fail: the only errors are I/O errors.
-    w.write_record(cells).expect("in-memory CSV");
-    String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("UTF-8 cells")
 }
 
 /// Where a streamed run keeps each sample until k is known: the trace.csv

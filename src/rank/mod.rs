@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::analysis::Summary;
-use crate::format::{csv_text, fixed, md_table, num};
+use crate::format::{csv_text, fixed, md_table, num, opt};
 use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::Geometry;
 use crate::physics::driver::SpeedSpec;
@@ -247,7 +247,6 @@ pub const HEADER: [&str; 10] = [
 ];
 
 fn csv_row(r: &RankRow) -> Vec<String> {
-    let opt = |x: Option<f64>| x.map_or_else(String::new, num);
     let s = r.summary();
     vec![
         r.geometry.name().into(),

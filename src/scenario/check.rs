@@ -157,30 +157,12 @@ impl Checker {
 
     /// `value` must lie in `range`.
     fn check(&mut self, path: &str, value: f64, range: Range) {
-        if !range.contains(value) {
-            self.fail_range(
-                path,
-                format!(
-                    "{path} = {} is outside its valid range {range}",
-                    readable(value)
-                ),
-                range.to_string(),
-            );
-        }
+        self.out.extend(range.violation(path, value, None));
     }
 
     /// `value` must lie in `range`; `why` names where the range comes from.
     fn check_because(&mut self, path: &str, value: f64, range: Range, why: &str) {
-        if !range.contains(value) {
-            self.fail_range(
-                path,
-                format!(
-                    "{path} = {} is outside its valid range {range} ({why})",
-                    readable(value)
-                ),
-                range.to_string(),
-            );
-        }
+        self.out.extend(range.violation(path, value, Some(why)));
     }
 }
 

@@ -3,6 +3,8 @@
 
 use std::fmt;
 
+use super::Violation;
+
 /// A closed range [lo, hi], or half-open (lo, hi] where zero itself is
 /// impossible (a mass, a time step), with the unit it is written in.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,6 +65,27 @@ pub fn readable(x: f64) -> String {
         format!("{x:e}")
     } else {
         format!("{x}")
+    }
+}
+
+impl Range {
+    /// The violation of this range by `value` at field `path`, or `None`
+    /// when it lies inside: `path = value is outside its valid range
+    /// [lo, hi] unit`, followed by `(why)` where the range's origin needs
+    /// saying.
+    pub fn violation(&self, path: &str, value: f64, why: Option<&str>) -> Option<Violation> {
+        if self.contains(value) {
+            return None;
+        }
+        let because = why.map_or_else(String::new, |w| format!(" ({w})"));
+        Some(Violation {
+            path: path.to_string(),
+            message: format!(
+                "{path} = {} is outside its valid range {self}{because}",
+                readable(value)
+            ),
+            valid_range: Some(self.to_string()),
+        })
     }
 }
 

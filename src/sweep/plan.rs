@@ -143,14 +143,7 @@ impl Plan {
     /// Reads a sweep file and its base scenario and lists the runs. Errors
     /// are located in the sweep file like scenario errors.
     pub fn load(path: &Path) -> Result<Plan, ScenarioError> {
-        let err = |line, col, message: String| ScenarioError {
-            file: path.to_path_buf(),
-            line,
-            col,
-            message,
-            field: None,
-            valid_range: None,
-        };
+        let err = |line, col, message: String| ScenarioError::at(path, line, col, message);
         let text = crate::scenario::read_text(path, "sweep file")?;
         let sweep: SweepFile = crate::scenario::from_ron(&text, path)?;
         let at = |field: &str| crate::scenario::locate::FieldPositions::scan(&text).find(field);

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use super::plan::{Plan, RunSpec};
 use crate::error::IoContext;
+use crate::format::csv_line;
 use crate::pipeline::{
     analyse_trace, settings, simulate_batch, write_outcome, PartialRun, RunFailure,
 };
@@ -88,14 +89,6 @@ pub fn header(plan: &Plan) -> Vec<String> {
     h.push("status".into());
     h.extend(summary::header().iter().map(|s| s.to_string()));
     h
-}
-
-/// One CSV line, quoted by the csv crate's rules.
-fn csv_line(cells: &[String]) -> String {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    // Writing to a Vec cannot fail: the only errors are I/O errors.
-    w.write_record(cells).expect("in-memory CSV");
-    String::from_utf8(w.into_inner().expect("in-memory CSV")).expect("UTF-8 cells")
 }
 
 /// One runs.csv line with the run's step count and whether it succeeded.
