@@ -12,6 +12,8 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
+/// Steps per iteration. `cosim sweep` reads this bench's criterion record
+/// to state its speed against it and takes an iteration to be 1000 steps.
 const STEPS: u64 = 1000;
 
 /// State of the reference car: rear-axle-midpoint frame, CG velocity (m/s),

@@ -37,17 +37,44 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         progress: super::progress::wanted(args.quiet),
     };
     let (path, stats) = run_sweep(&plan, &opts)?;
+    let rate = stats.vehicle_steps as f64 / stats.seconds.max(1e-9);
+    let per_thread = rate / stats.threads.max(1) as f64;
+    let reference = reference_steps_per_s()
+        .map(|r| {
+            format!(
+                " ({per_thread:.0} per thread: {:.2}× the hand-written Euler reference's {r:.0} steps/s, `cargo bench --bench reference`)",
+                per_thread / r
+            )
+        })
+        .unwrap_or_default();
     println!(
-        "{}: {} runs ({} failed) → {}; {} vehicle-steps in {:.2} s = {:.0} vehicle-steps/s",
+        "{}: {} runs ({} failed) → {}; {} vehicle-steps in {:.2} s on {} thread(s) = {rate:.0} vehicle-steps/s{reference}",
         plan.name,
         stats.runs,
         stats.failed,
         path.display(),
         stats.vehicle_steps,
         stats.seconds,
-        stats.vehicle_steps as f64 / stats.seconds.max(1e-9)
+        stats.threads,
     );
     Ok(())
+}
+
+/// The speed (steps/s) of the hand-written Euler car of `benches/reference.rs`
+/// on this machine, from criterion's last record of it in the `target/`
+/// that holds this binary (`target/criterion/reference/euler_ackermann/new/`):
+/// the yardstick a sweep's speed is stated against. `None` where the bench
+/// has not been run. One iteration of that bench is 1000 steps.
+fn reference_steps_per_s() -> Option<f64> {
+    let exe = std::env::current_exe().ok()?;
+    // target/<profile>/cosim → target/criterion/…
+    let target = exe.parent()?.parent()?;
+    let file = target.join("criterion/reference/euler_ackermann/new/estimates.json");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(file).ok()?).ok()?;
+    let ns = ["slope", "mean"]
+        .iter()
+        .find_map(|k| json.get(k)?.get("point_estimate")?.as_f64())?;
+    (ns.is_finite() && ns > 0.0).then(|| 1000.0 / (ns * 1e-9))
 }
 
 /// Arguments of `cosim merge`.

@@ -311,8 +311,19 @@ pub fn relax(
 /// Combined slip through the friction ellipse (here a circle of radius μF_z):
 /// if the demanded (F_x, F_y) lies outside it, both are scaled down by the
 /// same factor onto its edge, keeping the force direction.
+///
+/// Most steps demand well inside the circle; that is decided on the squared
+/// magnitudes, without the `hypot` (a fifth of a wheel's force before). The
+/// margin, 1e-12 relative, is far above the few ulps by which the squares
+/// and `hypot` can disagree, so the result is bit for bit what the `hypot`
+/// comparison gives.
+#[inline]
 pub fn friction_ellipse(fx_n: f64, fy_n: f64, mu: f64, fz_n: f64) -> (f64, f64) {
     let limit = (mu * fz_n).max(0.0);
+    // Clearly inside (and no squares near underflow): nothing to scale.
+    if limit > 1e-100 && fx_n * fx_n + fy_n * fy_n <= limit * limit * (1.0 - 1e-12) {
+        return (fx_n, fy_n);
+    }
     let demand = fx_n.hypot(fy_n);
     if demand <= limit || demand == 0.0 {
         (fx_n, fy_n)

@@ -697,31 +697,34 @@ impl Batch {
         self.vehicles.iter().filter(|v| v.is_some()).count()
     }
 
-    /// Steps every vehicle still in the world once; `None` for removed slots,
-    /// `Some(Ok(None))` for a step that `record(slot)` does not record.
-    /// A vehicle whose guard trips is removed and reports its [`Diverged`].
+    /// Steps every vehicle still in the world once, handing `each` the
+    /// slot and the result of every vehicle still in it: `Ok(None)` for a
+    /// step that `record(slot)` does not record, `Err` for a vehicle that
+    /// diverged (and is then removed). A callback rather than a vector of
+    /// results: a sample is ~0.5 kB, and a batch steps tens of thousands of
+    /// times a second.
     pub fn step(
         &mut self,
         record: impl Fn(usize) -> bool,
-    ) -> Vec<Option<Result<Option<Sample>, Diverged>>> {
-        let mut out = Vec::with_capacity(self.vehicles.len());
+        mut each: impl FnMut(usize, Result<Option<Sample>, Diverged>),
+    ) {
         for slot in 0..self.vehicles.len() {
-            let r = self.vehicles[slot].as_mut().map(|v| {
-                v.apply(
-                    &mut self.world.bodies,
-                    &mut self.world.impulse_joints,
-                    record(slot),
-                )
-            });
-            if matches!(r, Some(Err(_))) {
+            let Some(v) = self.vehicles[slot].as_mut() else {
+                continue;
+            };
+            let r = v.apply(
+                &mut self.world.bodies,
+                &mut self.world.impulse_joints,
+                record(slot),
+            );
+            if r.is_err() {
                 self.remove(slot);
             }
-            out.push(r);
+            each(slot, r);
         }
         self.world.step();
         for v in self.vehicles.iter_mut().flatten() {
             v.advance();
         }
-        out
     }
 }

@@ -74,6 +74,35 @@ pub fn settings(s: &Scenario) -> StepSettings {
 ///
 /// Panics if the scenarios' step settings differ (group them with [`settings`]).
 pub fn simulate_batch(scenarios: &[&Scenario]) -> Vec<Result<Trace, Box<PartialRun>>> {
+    let mut samples: Vec<Vec<Sample>> = scenarios
+        .iter()
+        .map(|s| Vec::with_capacity(reserve(s)))
+        .collect();
+    let ends = simulate_batch_each(scenarios, |slot, sample| samples[slot].push(sample));
+    ends.into_iter()
+        .zip(samples)
+        .zip(scenarios)
+        .map(|((end, samples), s)| {
+            let trace = Trace {
+                samples,
+                patch_names: patch_names(s),
+            };
+            match end {
+                Ok(()) => Ok(trace),
+                Err(error) => Err(Box::new(PartialRun { error, trace })),
+            }
+        })
+        .collect()
+}
+
+/// As [`simulate_batch`], handing each output sample to `each` with the
+/// index of its scenario as it is made (in time order for each scenario),
+/// so that a batch needs no memory for its traces; returns how each run
+/// ended.
+pub fn simulate_batch_each(
+    scenarios: &[&Scenario],
+    mut each: impl FnMut(usize, Sample),
+) -> Vec<Result<(), Diverged>> {
     let Some(first) = scenarios.first() else {
         return Vec::new();
     };
@@ -83,49 +112,36 @@ pub fn simulate_batch(scenarios: &[&Scenario]) -> Vec<Result<Trace, Box<PartialR
         "a batch shares one step setting"
     );
     let mut batch = Batch::new(common);
-    let mut runs: Vec<(u64, u64, Vec<Sample>, Option<Diverged>)> =
-        Vec::with_capacity(scenarios.len());
     for s in scenarios {
         batch.add(vehicle_setup(s));
-        runs.push((
-            s.steps(),
-            s.output_stride(),
-            Vec::with_capacity(reserve(s)),
-            None,
-        ));
     }
-    let plan: Vec<(u64, u64)> = runs.iter().map(|r| (r.0, r.1)).collect();
+    let plan: Vec<(u64, u64)> = scenarios
+        .iter()
+        .map(|s| (s.steps(), s.output_stride()))
+        .collect();
+    let mut ends: Vec<Result<(), Diverged>> = vec![Ok(()); scenarios.len()];
+    let mut finished = Vec::new();
     let mut i = 0u64;
     while batch.active() > 0 {
+        // The step at i = steps is taken only to read the final state.
         let record = |slot: usize| i.is_multiple_of(plan[slot].1) || i == plan[slot].0;
-        for (slot, r) in batch.step(record).into_iter().enumerate() {
-            let (steps, _, samples, error) = &mut runs[slot];
-            match r {
-                Some(Ok(sample)) => {
-                    samples.extend(sample);
-                    if i == *steps {
-                        batch.remove(slot);
-                    }
+        batch.step(record, |slot, r| match r {
+            Ok(sample) => {
+                if let Some(sample) = sample {
+                    each(slot, sample);
                 }
-                Some(Err(e)) => *error = Some(e),
-                None => {}
+                if i == plan[slot].0 {
+                    finished.push(slot);
+                }
             }
+            Err(e) => ends[slot] = Err(e),
+        });
+        for slot in finished.drain(..) {
+            batch.remove(slot);
         }
         i += 1;
     }
-    runs.into_iter()
-        .zip(scenarios)
-        .map(|((_, _, samples, error), s)| {
-            let trace = Trace {
-                samples,
-                patch_names: patch_names(s),
-            };
-            match error {
-                None => Ok(trace),
-                Some(error) => Err(Box::new(PartialRun { error, trace })),
-            }
-        })
-        .collect()
+    ends
 }
 
 /// Runs `s` to its end, handing each output sample to `each` as it is

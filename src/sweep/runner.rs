@@ -80,6 +80,8 @@ pub struct SweepStats {
     pub vehicle_steps: u64,
     /// Wall-clock time (s).
     pub seconds: f64,
+    /// Worker threads the runs were spread over.
+    pub threads: usize,
 }
 
 /// Header of runs.csv.
@@ -270,6 +272,7 @@ pub fn run_sweep_while(
         failed: 0,
         vehicle_steps: 0,
         seconds: 0.0,
+        threads,
     };
     for part in mine.chunks(chunk) {
         if !keep_going() {
