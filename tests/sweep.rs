@@ -96,6 +96,34 @@ fn runs_csv_is_independent_of_threads_and_shards() {
     }
 }
 
+/// A sweep without `--traces` streams each sample into its run's summary
+/// and keeps no trace; with `--traces` it keeps the traces and analyses
+/// them in memory (the path of `cosim run` and the Python package). Both
+/// feed the same analyser, so runs.csv must be byte-identical: an identity
+/// of the two paths (it caught nothing the other tests would not, but a
+/// divergence between them would change every sweep's numbers).
+#[test]
+fn streamed_summaries_equal_the_kept_traces_analysis() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(dir.path());
+    for (name, traces) in [("streamed", false), ("kept", true)] {
+        let mut cmd = cosim();
+        cmd.arg("sweep")
+            .arg(&sweep)
+            .arg("-o")
+            .arg(dir.path().join(name));
+        if traces {
+            cmd.arg("--traces");
+        }
+        cmd.assert().success();
+    }
+    let read = |name: &str| std::fs::read(dir.path().join(name).join("small/runs.csv")).unwrap();
+    assert!(
+        read("streamed") == read("kept"),
+        "runs.csv differs between the streamed and the kept-trace analysis"
+    );
+}
+
 #[test]
 fn a_wrong_field_path_is_bad_input() {
     let dir = tempfile::tempdir().unwrap();

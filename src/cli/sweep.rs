@@ -70,7 +70,8 @@ fn reference_steps_per_s() -> Option<f64> {
     // target/<profile>/cosim → target/criterion/…
     let target = exe.parent()?.parent()?;
     let file = target.join("criterion/reference/euler_ackermann/new/estimates.json");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(file).ok()?).ok()?;
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(file).ok()?).ok()?;
     let ns = ["slope", "mean"]
         .iter()
         .find_map(|k| json.get(k)?.get("point_estimate")?.as_f64())?;

@@ -5,12 +5,14 @@
 
 pub mod run;
 pub mod simulate;
+pub mod summarise;
 
 pub use run::{
     analyse_trace, run_and_analyse, run_to_folder, run_to_folder_watched, write_outcome, Outcome,
     RunFailure, PLOT_SAMPLES,
 };
 pub use simulate::{
-    build, patch_names, settings, simulate, simulate_batch, simulate_each, simulate_while,
-    vehicle_setup, PartialRun,
+    build, patch_names, settings, simulate, simulate_batch, simulate_batch_each, simulate_each,
+    simulate_while, vehicle_setup, PartialRun,
 };
+pub use summarise::SummaryStream;

@@ -8,10 +8,12 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use super::plan::{Plan, RunSpec};
+use crate::analysis::Summary;
 use crate::error::IoContext;
 use crate::format::csv_line;
 use crate::pipeline::{
-    analyse_trace, settings, simulate_batch, write_outcome, PartialRun, RunFailure,
+    analyse_trace, settings, simulate_batch, simulate_batch_each, write_outcome, PartialRun,
+    RunFailure, SummaryStream,
 };
 use crate::report::summary;
 use crate::scenario::{parse, Scenario};
@@ -127,37 +129,82 @@ fn prepare(plan: &Plan, run: &RunSpec) -> Prepared {
     }
 }
 
-/// Analyses a finished run; returns its line, its steps and whether it succeeded.
+/// Analyses a finished run whose trace was kept, writes its folder;
+/// returns its line, its steps and whether it succeeded.
 fn finish(
     run: &RunSpec,
     s: &Scenario,
     trace: std::result::Result<Trace, Box<PartialRun>>,
-    opts: &SweepOptions,
     runs_dir: &Path,
 ) -> Result<Row> {
-    let steps = s.steps();
     let outcome = trace
         .map_err(RunFailure::Diverged)
         .and_then(|t| analyse_trace(s, t));
-    match outcome {
+    let summary = match outcome {
         Ok(o) => {
-            if opts.traces {
-                write_outcome(runs_dir, s, &o)?;
-            }
+            write_outcome(runs_dir, s, &o)?;
+            Ok(o.summary)
+        }
+        Err(e) => Err(e),
+    };
+    Ok(line(run, s, summary))
+}
+
+/// The runs.csv line of a run: its summary, or the status of its failure.
+fn line(run: &RunSpec, s: &Scenario, summary: std::result::Result<Summary, RunFailure>) -> Row {
+    let steps = s.steps();
+    match summary {
+        Ok(summary) => {
             let mut cells = vec![run.index.to_string()];
             cells.extend(run.labels.iter().cloned());
             cells.push("ok".into());
-            cells.extend(summary::row(&o.summary));
-            Ok((csv_line(&cells), steps, true))
+            cells.extend(summary::row(&summary));
+            (csv_line(&cells), steps, true)
         }
         Err(e) => {
             let what = match e {
                 RunFailure::Diverged(_) => "diverged",
                 RunFailure::Analysis(_) => "analysis failed",
             };
-            Ok((blank_row(run, &format!("{what}: {e}")), steps, false))
+            (blank_row(run, &format!("{what}: {e}")), steps, false)
         }
     }
+}
+
+/// Runs a batch: with `--traces` keeping every trace for the run folders,
+/// without them streaming each sample into its run's summary
+/// ([`SummaryStream`]), so that a batch holds no traces.
+fn run_batch(
+    runs: &[&RunSpec],
+    scenarios: &[&Scenario],
+    opts: &SweepOptions,
+    runs_dir: &Path,
+) -> Vec<Result<Row>> {
+    if opts.traces {
+        let traces = simulate_batch(scenarios);
+        return runs
+            .iter()
+            .zip(scenarios)
+            .zip(traces)
+            .map(|((run, s), t)| finish(run, s, t, runs_dir))
+            .collect();
+    }
+    let mut streams: Vec<SummaryStream> = scenarios.iter().map(|s| SummaryStream::new(s)).collect();
+    let ends = simulate_batch_each(scenarios, |slot, sample| streams[slot].push(&sample));
+    runs.iter()
+        .zip(scenarios)
+        .zip(ends.into_iter().zip(streams))
+        .map(|((run, s), (end, stream))| {
+            let summary = match end {
+                Ok(()) => stream.finish(s).map_err(RunFailure::Analysis),
+                Err(error) => Err(RunFailure::Diverged(Box::new(PartialRun {
+                    error,
+                    trace: Trace::default(),
+                }))),
+            };
+            Ok(line(run, s, summary))
+        })
+        .collect()
 }
 
 /// Runs a slice of the sweep: valid runs are grouped into batches of equal
@@ -194,11 +241,11 @@ fn execute_chunk(
         .par_iter()
         .map(|members| {
             let scenarios: Vec<&Scenario> = members.iter().map(|&i| ready(i)).collect();
-            let traces = simulate_batch(&scenarios);
+            let specs: Vec<&RunSpec> = members.iter().map(|&i| runs[i]).collect();
             members
                 .iter()
-                .zip(traces)
-                .map(|(&i, t)| (i, finish(runs[i], ready(i), t, opts, runs_dir)))
+                .copied()
+                .zip(run_batch(&specs, &scenarios, opts, runs_dir))
                 .collect()
         })
         .collect();
