@@ -136,6 +136,41 @@ pub struct LongitudinalTyre {
     pub friction_ratio: f64,
 }
 
+/// A tyre slip angle s and its tangent. The brush model (Fiala) works in
+/// tan s, the others in s; a wheel knows both exactly from its contact-point
+/// velocity, tan s = v_lat / v_ref, so neither is recovered from the other
+/// by a trigonometric round trip (tan(atan(x)) costs a `tan` and returns x
+/// only to within an ulp).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slip {
+    /// s (rad).
+    pub angle_rad: f64,
+    /// tan s.
+    pub tan: f64,
+}
+
+impl Slip {
+    /// The slip of a contact point moving at `v_lat_mps` across the wheel
+    /// with slip denominator `v_ref_mps` = max(|v_long|, v_min) > 0:
+    /// s = atan(v_lat / v_ref).
+    #[inline]
+    pub fn of_velocity(v_lat_mps: f64, v_ref_mps: f64) -> Self {
+        Self {
+            angle_rad: v_lat_mps.atan2(v_ref_mps),
+            tan: v_lat_mps / v_ref_mps,
+        }
+    }
+
+    /// The slip of angle `s` (rad).
+    #[inline]
+    pub fn of_angle(s: f64) -> Self {
+        Self {
+            angle_rad: s,
+            tan: s.tan(),
+        }
+    }
+}
+
 /// A tyre: its force law, its stiffness law and its relaxation length.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TyreModel {
@@ -170,11 +205,17 @@ impl TyreModel {
     /// wheel), normal load `fz_n` (N) and friction `mu`. Opposes the slip.
     #[inline]
     pub fn lateral_force_n(&self, slip_rad: f64, fz_n: f64, mu: f64) -> f64 {
+        self.lateral_force_at(Slip::of_angle(slip_rad), fz_n, mu)
+    }
+
+    /// [`Self::lateral_force_n`] at a [`Slip`] whose tangent is known.
+    #[inline]
+    pub fn lateral_force_at(&self, slip: Slip, fz_n: f64, mu: f64) -> f64 {
         let d = (mu * fz_n).max(0.0);
         if d == 0.0 {
             return 0.0;
         }
-        let s = slip_rad;
+        let s = slip.angle_rad;
         let shape = match self.law {
             ForceLaw::MagicFormula { c, .. } => c,
             _ => 0.0,
@@ -183,7 +224,7 @@ impl TyreModel {
         let f = match self.law {
             ForceLaw::Linear => (k * s).clamp(-d, d),
             ForceLaw::Fiala => {
-                let z = s.tan();
+                let z = slip.tan;
                 if z.abs() < 3.0 * d / k {
                     k * z - k * k * z.abs() * z / (3.0 * d) + k.powi(3) * z.powi(3) / (27.0 * d * d)
                 } else {
@@ -229,6 +270,19 @@ impl TyreModel {
         mu: f64,
         long: &LongitudinalTyre,
     ) -> (f64, f64) {
+        self.combined_force_at(kappa, Slip::of_angle(slip_rad), fz_n, mu, long)
+    }
+
+    /// [`Self::combined_force_n`] at a [`Slip`] whose tangent is known.
+    #[inline]
+    pub fn combined_force_at(
+        &self,
+        kappa: f64,
+        slip: Slip,
+        fz_n: f64,
+        mu: f64,
+        long: &LongitudinalTyre,
+    ) -> (f64, f64) {
         let dy = (mu * fz_n).max(0.0);
         let dx = dy * long.friction_ratio;
         if dy == 0.0 {
@@ -240,8 +294,8 @@ impl TyreModel {
         };
         let c_alpha = self.stiffness.at(fz_n, dy, shape);
         let z = match self.law {
-            ForceLaw::Fiala => slip_rad.tan(),
-            _ => slip_rad,
+            ForceLaw::Fiala => slip.tan,
+            _ => slip.angle_rad,
         };
         let xx = long.slip_stiffness_n * kappa / dx;
         let xy = c_alpha * z / dy;

@@ -31,7 +31,7 @@
 use rapier2d_f64::prelude::*;
 
 use super::terrain::Surface;
-use super::tyre::{friction_ellipse, relax};
+use super::tyre::{friction_ellipse, relax, Slip};
 use super::vehicle::{Axle, Wheel};
 use crate::trace::WheelSample;
 
@@ -145,9 +145,9 @@ pub fn wheel_force(w: &Wheel, inputs: &WheelInputs, state: &mut WheelState) -> W
     let v = inputs.velocity_mps;
     let (v_long, v_lat) = (v.dot(e), v.dot(n));
     let vmin = inputs.min_slip_speed_mps;
-    let slip = v_lat.atan2(v_long.abs().max(vmin));
+    let slip = Slip::of_velocity(v_lat, v_long.abs().max(vmin));
     let fz = inputs.fz_n;
-    let mut fy = w.tyre.lateral_force_n(slip, fz, inputs.mu);
+    let mut fy = w.tyre.lateral_force_at(slip, fz, inputs.mu);
     let sigma = w.tyre.relaxation_length_m;
     if sigma > 0.0 {
         fy = relax(
@@ -165,7 +165,7 @@ pub fn wheel_force(w: &Wheel, inputs: &WheelInputs, state: &mut WheelState) -> W
     let (fx, fy) = friction_ellipse(inputs.drive_n + rolling, fy, inputs.mu, fz);
     WheelForce {
         force_n: e * fx + n * fy,
-        tyre_slip_rad: slip,
+        tyre_slip_rad: slip.angle_rad,
         fx_n: fx,
         fy_n: fy,
     }

@@ -57,7 +57,7 @@
 //! transmits what its own slip gives. `Drive::All` with a locked
 //! differential locks all four wheels together.
 
-use super::tyre::{LongitudinalTyre, TyreModel};
+use super::tyre::{LongitudinalTyre, Slip, TyreModel};
 
 /// How the drive torque is split between the driven wheels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -111,8 +111,8 @@ pub struct SpinContact {
     pub v_long_mps: f64,
     /// The slip denominator max(|v_long|, v_min) (m/s).
     pub v_ref_mps: f64,
-    /// Tyre slip angle s (rad).
-    pub slip_rad: f64,
+    /// Tyre slip angle s and its tangent.
+    pub slip: Slip,
     /// Normal load (N).
     pub fz_n: f64,
     /// Friction under the wheel (μ_y).
@@ -131,9 +131,9 @@ impl SpinContact {
     /// The steady (unlagged) combined-slip force at wheel speed `omega_radps`.
     #[inline]
     pub fn force_n(&self, omega_radps: f64, spec: &WheelSpinSpec) -> (f64, f64) {
-        self.tyre.combined_force_n(
+        self.tyre.combined_force_at(
             self.kappa(omega_radps, spec.rolling_radius_m),
-            self.slip_rad,
+            self.slip,
             self.fz_n,
             self.mu,
             &spec.tyre,
@@ -273,7 +273,7 @@ mod tests {
             tyre: TyreModel::linear(5e4),
             v_long_mps: v,
             v_ref_mps: v.abs().max(0.5),
-            slip_rad: 0.0,
+            slip: Slip::of_angle(0.0),
             fz_n: 4000.0,
             mu: 0.3,
             rolling_torque_nm: 0.0,

@@ -12,7 +12,7 @@ use rapier2d_f64::prelude::*;
 use super::driver::{interpolate, SpeedController, SpeedSpec, SteeringCommand};
 use super::sensors::read_kinematics;
 use super::terrain::Terrain;
-use super::tyre::relax;
+use super::tyre::{relax, Slip};
 use super::vehicle::{Axle, Bodies, Drive, InitialState, VehicleBodies, VehicleSpec, Wheel};
 use super::wheel_force::{wheel_force, LoadLevers, LoadTransfer, WheelInputs, WheelState};
 use super::wheel_spin::{advance_omega, Differential, SpinContact, WheelSpinSpec};
@@ -94,6 +94,9 @@ pub struct Vehicle {
     steer_gamma_rad: f64,
     steer_rad: [f64; 4],
     steer_cs: [(f64, f64); 4],
+    /// γ for which `rear_cs` holds the cos and sin of the rear wheel angle.
+    rear_gamma_rad: f64,
+    rear_cs: (f64, f64),
     guard: Guard,
     t_s: f64,
     step: u64,
@@ -172,6 +175,8 @@ impl Vehicle {
             steer_gamma_rad: f64::NAN,
             steer_rad: [0.0; 4],
             steer_cs: [(1.0, 0.0); 4],
+            rear_gamma_rad: f64::NAN,
+            rear_cs: (1.0, 0.0),
             guard,
             t_s: 0.0,
             step: 0,
@@ -224,9 +229,15 @@ impl Vehicle {
         };
         self.check(p_r, rot_r, v_r, yaw)?;
         let kin = record.then(|| self.kinematics(bodies));
-        // Rear wheel direction: θ plus the rear wheel angle (−γ for ES).
+        // Rear wheel direction: θ plus the rear wheel angle (−γ for ES),
+        // whose sine and cosine change only with γ.
         let rear_dir = {
-            let (s, c) = geometry.rear_wheel_angle_rad(self.gamma_rad).sin_cos();
+            if self.rear_gamma_rad != self.gamma_rad {
+                self.rear_gamma_rad = self.gamma_rad;
+                let (s, c) = geometry.rear_wheel_angle_rad(self.gamma_rad).sin_cos();
+                self.rear_cs = (c, s);
+            }
+            let (c, s) = self.rear_cs;
             Vector::new(rot_r.re * c - rot_r.im * s, rot_r.im * c + rot_r.re * s)
         };
         // The controlled speed: V = |v_r|, the speed of the rear-axle
@@ -349,7 +360,9 @@ impl Vehicle {
                 );
                 total_force += f.force_n;
                 transfer.add(w.axle, rot, f.force_n);
-                wheels[i] = f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
+                if record {
+                    wheels[i] = f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
+                }
                 bodies[handle].add_force_at_point(f.force_n, p, true);
             }
         }
@@ -408,7 +421,7 @@ impl Vehicle {
             tyre: self.wheels[0].tyre,
             v_long_mps: 0.0,
             v_ref_mps: vmin,
-            slip_rad: 0.0,
+            slip: Slip::of_angle(0.0),
             fz_n: 0.0,
             mu: 0.0,
             rolling_torque_nm: 0.0,
@@ -435,7 +448,7 @@ impl Vehicle {
                 tyre: w.tyre,
                 v_long_mps: v_long,
                 v_ref_mps: v_ref,
-                slip_rad: v_lat.atan2(v_ref),
+                slip: Slip::of_velocity(v_lat, v_ref),
                 fz_n: fz,
                 mu: surface.mu,
                 rolling_torque_nm: r * c_rr * fz * (v_long / vmin).clamp(-1.0, 1.0),
@@ -525,7 +538,7 @@ impl Vehicle {
             let shaft =
                 spin.inertia_kgm2 * (omega - previous[i]) / dt + c.rolling_torque_nm + r * fx;
             wheels[i] = WheelSample {
-                slip_rad: -c.slip_rad,
+                slip_rad: -c.slip.angle_rad,
                 fz_n: c.fz_n,
                 mu: c.mu,
                 patch: patches[i],
