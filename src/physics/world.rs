@@ -94,6 +94,8 @@ pub struct Vehicle {
     steer_gamma_rad: f64,
     steer_rad: [f64; 4],
     steer_cs: [(f64, f64); 4],
+    /// The wheels' part of the sample being made.
+    wheel_samples: [WheelSample; 4],
     /// γ for which `rear_cs` holds the cos and sin of the rear wheel angle.
     rear_gamma_rad: f64,
     rear_cs: (f64, f64),
@@ -175,6 +177,7 @@ impl Vehicle {
             steer_gamma_rad: f64::NAN,
             steer_rad: [0.0; 4],
             steer_cs: [(1.0, 0.0); 4],
+            wheel_samples: [WheelSample::default(); 4],
             rear_gamma_rad: f64::NAN,
             rear_cs: (1.0, 0.0),
             guard,
@@ -306,7 +309,6 @@ impl Vehicle {
             track_m: self.spec.track_m,
             length_m: geometry.length_m(),
         };
-        let mut wheels = [WheelSample::default(); 4];
         let mut transfer = LoadTransfer::default();
         let mut total_force = Vector::ZERO;
         // In-plane gravity under the front and the rear wheels (m/s², summed).
@@ -323,7 +325,6 @@ impl Vehicle {
                 drive,
                 speed,
                 &levers,
-                &mut wheels,
                 &mut transfer,
                 &mut total_force,
                 &mut gravity,
@@ -361,7 +362,8 @@ impl Vehicle {
                 total_force += f.force_n;
                 transfer.add(w.axle, rot, f.force_n);
                 if record {
-                    wheels[i] = f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
+                    self.wheel_samples[i] =
+                        f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
                 }
                 bodies[handle].add_force_at_point(f.force_n, p, true);
             }
@@ -393,7 +395,7 @@ impl Vehicle {
             lat_accel_mps2: self.lateral_acceleration(bodies, total_force),
             drive_force_n: drive,
             target_speed_mps: target.0,
-            wheels,
+            wheels: self.wheel_samples,
         }))
     }
 
@@ -401,7 +403,8 @@ impl Vehicle {
     /// wheel's contact, the drive torque `drive_n`·r through the
     /// differential (or, with brakes and a demand against the motion of
     /// speed `speed_mps`, the brakes), the implicit ω update, then each
-    /// wheel's combined-slip force at its new ω, applied to its body.
+    /// wheel's combined-slip force at its new ω, applied to its body and
+    /// recorded in `wheel_samples`.
     #[allow(clippy::too_many_arguments)]
     fn spinning_wheel_forces(
         &mut self,
@@ -410,7 +413,6 @@ impl Vehicle {
         drive_n: f64,
         speed_mps: f64,
         levers: &LoadLevers,
-        wheels: &mut [WheelSample; 4],
         transfer: &mut LoadTransfer,
         total_force: &mut Vector,
         gravity: &mut [Vector; 2],
@@ -537,7 +539,7 @@ impl Vehicle {
             // it drives), the split share otherwise.
             let shaft =
                 spin.inertia_kgm2 * (omega - previous[i]) / dt + c.rolling_torque_nm + r * fx;
-            wheels[i] = WheelSample {
+            self.wheel_samples[i] = WheelSample {
                 slip_rad: -c.slip.angle_rad,
                 fz_n: c.fz_n,
                 mu: c.mu,
