@@ -8,6 +8,7 @@
 //! slip ratio gives the longitudinal force of the same tyre law.
 
 pub mod driver;
+pub mod manoeuvre;
 pub mod rough_floor;
 pub mod sensors;
 pub mod terrain;

@@ -108,6 +108,20 @@ pub const SPEED_MPS: Range = Range::symmetric(30.0, " m/s");
 pub const LOOKAHEAD_M: Range = Range::above(0.0, 1e3, " m");
 /// A path circle's radius.
 pub const PATH_RADIUS_M: Range = Range::above(0.0, 1e5, " m");
+/// The rate of a manoeuvre's steering input (step steer, swing): ISO 7401's
+/// steering-wheel rates of 200–500 deg/s over steering ratios of 12–20 are
+/// 10–40 deg/s at the road wheel; below 0.01 deg/s a ramp of a degree takes
+/// over a day.
+pub const MANOEUVRE_RATE_DEGPS: Range = Range::closed(0.01, 1000.0, " deg/s");
+/// A sine steer's frequency: ISO 7401's frequency response runs to 2–4 Hz;
+/// below 0.01 Hz one period outlasts most runs.
+pub const SINE_FREQUENCY_HZ: Range = Range::closed(0.01, 10.0, " Hz");
+/// A sine steer's number of periods (a fraction ends mid-period).
+pub const SINE_PERIODS: Range = Range::above(0.0, 100.0, "");
+/// Sweeps of an articulation swing after its first ramp.
+pub const SWINGS: Range = Range::closed(0.0, 1000.0, "");
+/// The vehicle width that sizes an ISO 3888-1 track.
+pub const VEHICLE_WIDTH_M: Range = Range::closed(0.1, 10.0, " m");
 /// The divergence guard's speed bound.
 pub const GUARD_SPEED_MPS: Range = Range::above(0.0, 1000.0, " m/s");
 /// The divergence guard's yaw-rate bound.
@@ -688,6 +702,10 @@ fn check_driver(c: &mut Checker, f: &ScenarioFile) {
                 }
             }
         }
+        SteeringFile::StepSteer { .. }
+        | SteeringFile::SineSteer { .. }
+        | SteeringFile::Swing { .. }
+        | SteeringFile::DoubleLaneChange { .. } => check_manoeuvre(c, f),
     }
     match &f.driver.speed {
         SpeedSpec::Constant(v) => c.check("driver.speed", *v, SPEED_MPS),
@@ -697,6 +715,75 @@ fn check_driver(c: &mut Checker, f: &ScenarioFile) {
                 c.check("driver.speed", *v, SPEED_MPS);
             }
         }
+    }
+}
+
+/// The manoeuvre inputs of `physics::manoeuvre` (step steer, sine steer,
+/// swing, double lane change): each number against its range.
+fn check_manoeuvre(c: &mut Checker, f: &ScenarioFile) {
+    let lock = f.vehicle.max_steering_deg;
+    let within_lock = |c: &mut Checker, path: &str, g_deg: f64| {
+        if !(g_deg.is_finite() && g_deg.abs() <= lock) {
+            let valid = format!("[-{lock}, {lock}] deg");
+            c.fail_range(path, format!("{path} = {} deg is beyond the steering lock: valid range {valid} (vehicle.max_steering_deg)", readable(g_deg)), valid);
+        }
+    };
+    let start = |c: &mut Checker, t: f64| {
+        c.check_because(
+            "driver.steering.start_s",
+            t,
+            Range::closed(0.0, f.duration_s.max(0.0), " s"),
+            "0 to duration_s",
+        )
+    };
+    match &f.driver.steering {
+        SteeringFile::StepSteer {
+            amplitude_deg,
+            rate_degps,
+            start_s,
+        } => {
+            within_lock(c, "driver.steering.amplitude_deg", *amplitude_deg);
+            c.check("driver.steering.rate_degps", *rate_degps, MANOEUVRE_RATE_DEGPS);
+            start(c, *start_s);
+        }
+        SteeringFile::SineSteer {
+            amplitude_deg,
+            frequency_hz,
+            periods,
+            start_s,
+        } => {
+            within_lock(c, "driver.steering.amplitude_deg", *amplitude_deg);
+            c.check("driver.steering.frequency_hz", *frequency_hz, SINE_FREQUENCY_HZ);
+            c.check("driver.steering.periods", *periods, SINE_PERIODS);
+            start(c, *start_s);
+        }
+        SteeringFile::Swing {
+            amplitude_deg,
+            rate_degps,
+            start_s,
+            swings,
+        } => {
+            within_lock(c, "driver.steering.amplitude_deg", *amplitude_deg);
+            c.check("driver.steering.rate_degps", *rate_degps, MANOEUVRE_RATE_DEGPS);
+            start(c, *start_s);
+            c.check("driver.steering.swings", f64::from(*swings), SWINGS);
+        }
+        SteeringFile::DoubleLaneChange {
+            x_m,
+            y_m,
+            vehicle_width_m,
+            lookahead_m,
+        } => {
+            c.check("driver.steering.x_m", *x_m, POSITION_M);
+            c.check("driver.steering.y_m", *y_m, POSITION_M);
+            c.check(
+                "driver.steering.vehicle_width_m",
+                *vehicle_width_m,
+                VEHICLE_WIDTH_M,
+            );
+            c.check("driver.steering.lookahead_m", *lookahead_m, LOOKAHEAD_M);
+        }
+        _ => {}
     }
 }
 

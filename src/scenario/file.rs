@@ -88,6 +88,9 @@ mod defaults {
     pub fn one() -> f64 {
         1.0
     }
+    pub fn swings() -> u32 {
+        2
+    }
     pub fn differential() -> crate::physics::wheel_spin::Differential {
         crate::physics::wheel_spin::Differential::Open
     }
@@ -302,6 +305,59 @@ pub enum SteeringFile {
         /// The path to follow.
         path: PathSpec,
         /// Look-ahead distance L_d (m).
+        lookahead_m: f64,
+    },
+    /// ISO 7401 step steer (`physics::manoeuvre::step_steer`): γ ramps from
+    /// 0 at `start_s` at `rate_degps` to `amplitude_deg` and is held.
+    StepSteer {
+        /// Steady γ (deg; positive left), within the steering lock.
+        amplitude_deg: f64,
+        /// Ramp rate (deg/s); the vehicle's `steering_rate_degps` still limits it.
+        rate_degps: f64,
+        /// Start of the ramp (s), default 0.
+        #[serde(default)]
+        start_s: f64,
+    },
+    /// ISO 7401 sine steer (`physics::manoeuvre::sine_steer`):
+    /// γ = A sin(2π f (t − t₀)) for `periods` periods, then 0.
+    SineSteer {
+        /// A (deg; positive turns left first), within the steering lock.
+        amplitude_deg: f64,
+        /// f (Hz).
+        frequency_hz: f64,
+        /// Number of periods, default 1 (the single sine); a fraction ends mid-period.
+        #[serde(default = "defaults::one")]
+        periods: f64,
+        /// Start t₀ (s), default 0.
+        #[serde(default)]
+        start_s: f64,
+    },
+    /// Articulation swing (`physics::manoeuvre::swing`): γ from 0 to +A, then
+    /// `swings` sweeps between ±A, all at `rate_degps`.
+    Swing {
+        /// A (deg), within the steering lock.
+        amplitude_deg: f64,
+        /// Articulation rate |γ̇| (deg/s).
+        rate_degps: f64,
+        /// Start (s), default 0.
+        #[serde(default)]
+        start_s: f64,
+        /// Sweeps between ±A after the first ramp, default 2.
+        #[serde(default = "defaults::swings")]
+        swings: u32,
+    },
+    /// ISO 3888-1 double lane change (`physics::manoeuvre::DoubleLaneChange`)
+    /// along +x from (x_m, y_m), followed by pure pursuit of its centre line.
+    DoubleLaneChange {
+        /// Start of section 1 on its centre line (m), default 0.
+        #[serde(default)]
+        x_m: f64,
+        /// See `x_m`, default 0.
+        #[serde(default)]
+        y_m: f64,
+        /// Vehicle width w (m): the lanes are 1.1 w + 0.25, 1.2 w + 0.25, 1.3 w + 0.25 m wide.
+        vehicle_width_m: f64,
+        /// Look-ahead distance L_d (m) of the follower.
         lookahead_m: f64,
     },
 }

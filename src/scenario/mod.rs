@@ -18,7 +18,8 @@ pub use range::Range;
 use crate::estimate::{
     EstimatorSpec, GyroSpec, OdometrySpec, PoseFixSpec, SteeringSensorSpec, TuningSpec,
 };
-use crate::physics::driver::{SpeedSpec, SteeringSpec};
+use crate::physics::driver::{PathSpec, SpeedSpec, SteeringSpec};
+use crate::physics::manoeuvre;
 use crate::physics::rough_floor::RoughFloorSpec;
 use crate::physics::terrain::{PatchSpec, Terrain};
 use crate::physics::tyre::{ForceLaw, LongitudinalTyre, StiffnessLaw, TyreModel};
@@ -27,6 +28,16 @@ use crate::physics::wheel_spin::WheelSpinSpec;
 use crate::physics::Guard;
 use file::{SteeringFile, TyreFile, VehicleFile, DEFAULT_PEAK_LOAD_RATIO};
 use locate::FieldPositions;
+
+/// Spacing of the double lane change's centre-line points (m): the
+/// half-cosine's chord error over 0.25 m is below 2e-4 m.
+pub const DLC_STEP_M: f64 = 0.25;
+/// Straight path before the lane change's section 1 (m), for a vehicle
+/// that starts behind it.
+pub const DLC_RUN_IN_M: f64 = 100.0;
+/// Straight path after section 5 (m): pure pursuit heads for a path's last
+/// point, so a run must end before the vehicle reaches it.
+pub const DLC_RUN_OUT_M: f64 = 1000.0;
 
 /// Largest scenario file accepted (bytes): scenarios are hand-written text.
 pub const MAX_FILE_BYTES: usize = 1 << 20;
@@ -174,6 +185,53 @@ impl Scenario {
                     }
                     SteeringFile::PurePursuit { path, lookahead_m } => SteeringSpec::PurePursuit {
                         path: path.clone(),
+                        lookahead_m: *lookahead_m,
+                    },
+                    SteeringFile::StepSteer {
+                        amplitude_deg,
+                        rate_degps,
+                        start_s,
+                    } => SteeringSpec::Profile(manoeuvre::step_steer(
+                        amplitude_deg.to_radians(),
+                        rate_degps.to_radians(),
+                        *start_s,
+                    )),
+                    SteeringFile::SineSteer {
+                        amplitude_deg,
+                        frequency_hz,
+                        periods,
+                        start_s,
+                    } => SteeringSpec::Profile(manoeuvre::sine_steer(
+                        amplitude_deg.to_radians(),
+                        *frequency_hz,
+                        *periods,
+                        *start_s,
+                    )),
+                    SteeringFile::Swing {
+                        amplitude_deg,
+                        rate_degps,
+                        start_s,
+                        swings,
+                    } => SteeringSpec::Profile(manoeuvre::swing(
+                        amplitude_deg.to_radians(),
+                        rate_degps.to_radians(),
+                        *start_s,
+                        *swings,
+                    )),
+                    SteeringFile::DoubleLaneChange {
+                        x_m,
+                        y_m,
+                        vehicle_width_m,
+                        lookahead_m,
+                    } => SteeringSpec::PurePursuit {
+                        path: PathSpec::Polyline(
+                            manoeuvre::DoubleLaneChange {
+                                x0_m: *x_m,
+                                y0_m: *y_m,
+                                vehicle_width_m: *vehicle_width_m,
+                            }
+                            .centre_line(DLC_STEP_M, DLC_RUN_IN_M, DLC_RUN_OUT_M),
+                        ),
                         lookahead_m: *lookahead_m,
                     },
                 },

@@ -12,6 +12,7 @@ pub mod ranking;
 pub mod replay;
 pub mod slip;
 pub mod theory;
+pub mod transients;
 pub mod vehicles;
 
 use std::fmt::Write as _;
@@ -99,13 +100,14 @@ pub fn mean_cv(values: &[f64]) -> (f64, f64) {
 }
 
 /// The reports, in the order they are made, by file stem.
-pub const REPORTS: [&str; 6] = [
+pub const REPORTS: [&str; 7] = [
     "paper",
     "physics_vs_theory",
     "kinematic_replay",
     "slip_percentage",
     "geometry_ranking",
     "lhd_slip",
+    "transients",
 ];
 
 /// Runs every report and writes them to `dir`; returns the files written.
@@ -129,6 +131,7 @@ pub fn validate_watched(
             "kinematic_replay" => replay::report(scenarios_dir, size)?,
             "slip_percentage" => slip::report(scenarios_dir, size)?,
             "lhd_slip" => lhd::report(scenarios_dir, size)?,
+            "transients" => transients::report(scenarios_dir, size)?,
             _ => ranking::report(scenarios_dir, size)?,
         };
         out.push(report.write(dir)?);

@@ -12,9 +12,27 @@ use crate::format::{csv_text, fixed, md_table};
 use crate::kinematics::geometry::GeometryKind;
 use crate::report::plot::{Chart, Series};
 
+/// The transient run of the reference vehicle in geometry `kind`
+/// (`transient_<geometry>`): straight at 5 m/s to 2 s, γ ramps to 8° by
+/// 3 s, swings to −4° over 8–9 s and to 2° over 14–15 s, while the speed
+/// rises from 5 m/s (to 10 s) to 9 m/s (from 14 s); 20 s, the percentage
+/// model's k fitted over t ≥ 16 s. transients.md explains its percentage
+/// model's error from this run.
+pub fn transient_scenario(kind: GeometryKind) -> Result<crate::scenario::Scenario> {
+    let mut p = VehicleParams::car(kind, 5.0, "ProfileDeg([(0.0, 0.0), (2.0, 0.0), (3.0, 8.0), (8.0, 8.0), (9.0, -4.0), (14.0, -4.0), (15.0, 2.0)])");
+    p.duration_s = 20.0;
+    p.steady_after_s = 16.0;
+    Ok(p
+        .scenario(&format!("transient_{}", kind.name()))?
+        .edited(|f| {
+            f.driver.speed =
+                crate::physics::driver::SpeedSpec::Profile(vec![(0.0, 5.0), (10.0, 5.0), (14.0, 9.0)]);
+        })?)
+}
+
 /// Builds the report from the scenarios in `scenarios_dir` plus transient
 /// runs of the reference vehicle in each geometry.
-pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
+pub fn report(scenarios_dir: &Path, _size: Size) -> Result<Report> {
     let mut rep = Report {
         name: "kinematic_replay".into(),
         ..Default::default()
@@ -31,19 +49,7 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         .collect::<std::result::Result<Vec<_>, _>>()?;
     // Transients: a steering profile with steps and a speed-up, for each geometry.
     for kind in GeometryKind::ALL {
-        let mut p = VehicleParams::car(kind, 5.0, "ProfileDeg([(0.0, 0.0), (2.0, 0.0), (3.0, 8.0), (8.0, 8.0), (9.0, -4.0), (14.0, -4.0), (15.0, 2.0)])");
-        p.duration_s = size.pick(20.0, 20.0);
-        p.steady_after_s = 16.0;
-        scen.push(
-            p.scenario(&format!("transient_{}", kind.name()))?
-                .edited(|f| {
-                    f.driver.speed = crate::physics::driver::SpeedSpec::Profile(vec![
-                        (0.0, 5.0),
-                        (10.0, 5.0),
-                        (14.0, 9.0),
-                    ]);
-                })?,
-        );
+        scen.push(transient_scenario(kind)?);
     }
     let res = run_all(&scen)?;
     let mut rows = Vec::new();

@@ -43,7 +43,7 @@ pub fn linear_steady_state(
     };
     let f_front = m * ay * x / l / tilt;
     let f_rear = m * ay * (l - x) / l / tilt;
-    let k = (m / l) * (x / cf - (l - x) / cr);
+    let k = understeer_gradient(m, l, x, cf, cr);
     let n = if kind == GeometryKind::Explicit {
         2.0
     } else {
@@ -54,4 +54,11 @@ pub fn linear_steady_state(
         beta_rad: f_front / cf,
         radius_m: (l + k * v * v) / (n * gamma),
     }
+}
+
+/// The understeer gradient K = (m/L)(x/C_f − (L − x)/C_r) (rad per m/s²;
+/// Gillespie 1992, eq. 6-15) of a vehicle of mass `m` (kg), wheelbase `l`
+/// (m), CG `x` ahead of the rear axle (m), axle stiffnesses `cf`, `cr` (N/rad).
+pub fn understeer_gradient(m: f64, l: f64, x: f64, cf: f64, cr: f64) -> f64 {
+    (m / l) * (x / cf - (l - x) / cr)
 }
