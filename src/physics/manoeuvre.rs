@@ -210,7 +210,10 @@ mod tests {
     #[test]
     fn swing_alternates_at_constant_rate() {
         let p = swing(0.2, 0.1, 0.0, 3);
-        let rates: Vec<f64> = p.windows(2).map(|w| (w[1].1 - w[0].1) / (w[1].0 - w[0].0)).collect();
+        let rates: Vec<f64> = p
+            .windows(2)
+            .map(|w| (w[1].1 - w[0].1) / (w[1].0 - w[0].0))
+            .collect();
         assert_eq!(rates.len(), 4);
         for (i, r) in rates.iter().enumerate() {
             let expected = if i % 2 == 0 { 0.1 } else { -0.1 };

@@ -743,7 +743,11 @@ fn check_manoeuvre(c: &mut Checker, f: &ScenarioFile) {
             start_s,
         } => {
             within_lock(c, "driver.steering.amplitude_deg", *amplitude_deg);
-            c.check("driver.steering.rate_degps", *rate_degps, MANOEUVRE_RATE_DEGPS);
+            c.check(
+                "driver.steering.rate_degps",
+                *rate_degps,
+                MANOEUVRE_RATE_DEGPS,
+            );
             start(c, *start_s);
         }
         SteeringFile::SineSteer {
@@ -753,7 +757,11 @@ fn check_manoeuvre(c: &mut Checker, f: &ScenarioFile) {
             start_s,
         } => {
             within_lock(c, "driver.steering.amplitude_deg", *amplitude_deg);
-            c.check("driver.steering.frequency_hz", *frequency_hz, SINE_FREQUENCY_HZ);
+            c.check(
+                "driver.steering.frequency_hz",
+                *frequency_hz,
+                SINE_FREQUENCY_HZ,
+            );
             c.check("driver.steering.periods", *periods, SINE_PERIODS);
             start(c, *start_s);
         }
@@ -764,7 +772,11 @@ fn check_manoeuvre(c: &mut Checker, f: &ScenarioFile) {
             swings,
         } => {
             within_lock(c, "driver.steering.amplitude_deg", *amplitude_deg);
-            c.check("driver.steering.rate_degps", *rate_degps, MANOEUVRE_RATE_DEGPS);
+            c.check(
+                "driver.steering.rate_degps",
+                *rate_degps,
+                MANOEUVRE_RATE_DEGPS,
+            );
             start(c, *start_s);
             c.check("driver.steering.swings", f64::from(*swings), SWINGS);
         }

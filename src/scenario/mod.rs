@@ -230,7 +230,11 @@ impl Scenario {
                                 y0_m: *y_m,
                                 vehicle_width_m: *vehicle_width_m,
                             }
-                            .centre_line(DLC_STEP_M, DLC_RUN_IN_M, DLC_RUN_OUT_M),
+                            .centre_line(
+                                DLC_STEP_M,
+                                DLC_RUN_IN_M,
+                                DLC_RUN_OUT_M,
+                            ),
                         ),
                         lookahead_m: *lookahead_m,
                     },

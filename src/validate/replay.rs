@@ -22,11 +22,13 @@ pub fn transient_scenario(kind: GeometryKind) -> Result<crate::scenario::Scenari
     let mut p = VehicleParams::car(kind, 5.0, "ProfileDeg([(0.0, 0.0), (2.0, 0.0), (3.0, 8.0), (8.0, 8.0), (9.0, -4.0), (14.0, -4.0), (15.0, 2.0)])");
     p.duration_s = 20.0;
     p.steady_after_s = 16.0;
-    Ok(p
-        .scenario(&format!("transient_{}", kind.name()))?
+    Ok(p.scenario(&format!("transient_{}", kind.name()))?
         .edited(|f| {
-            f.driver.speed =
-                crate::physics::driver::SpeedSpec::Profile(vec![(0.0, 5.0), (10.0, 5.0), (14.0, 9.0)]);
+            f.driver.speed = crate::physics::driver::SpeedSpec::Profile(vec![
+                (0.0, 5.0),
+                (10.0, 5.0),
+                (14.0, 9.0),
+            ]);
         })?)
 }
 

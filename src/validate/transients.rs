@@ -339,7 +339,14 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
             let amp = steering_for_accel_deg(kind, v, LAT_ACCEL_MPS2);
             let tag = format!("{}_{v}", kind.abbreviation().to_lowercase());
             let steady = scen.len();
-            scen.push(car(kind, v, &format!("AngleDeg({amp:?})"), 12.0, 6.0, &format!("steady_{tag}"))?);
+            scen.push(car(
+                kind,
+                v,
+                &format!("AngleDeg({amp:?})"),
+                12.0,
+                6.0,
+                &format!("steady_{tag}"),
+            )?);
             plan.push(Planned {
                 manoeuvre: "step".into(),
                 kind,
@@ -417,7 +424,10 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
     let steady_k = |i: usize, traces: &mut Vec<Option<Trace>>| -> Result<(f64, f64)> {
         let o = analyse_trace(&scen[i], traces[i].take().unwrap_or_default())
             .map_err(crate::Error::from)?;
-        Ok((o.summary.k_alpha.unwrap_or(0.0), o.summary.k_beta.unwrap_or(0.0)))
+        Ok((
+            o.summary.k_alpha.unwrap_or(0.0),
+            o.summary.k_beta.unwrap_or(0.0),
+        ))
     };
     let mut ks = vec![None; scen.len()];
     let mut runs = Vec::new();
@@ -504,19 +514,24 @@ pub fn swings(
     let lhd = crate::scenario::load(&scenarios_dir.join("mine_turn.ron"))?;
     let mut scen = Vec::new();
     let mut meta = Vec::new();
-    let steering = |rate: f64| {
-        SteeringFile::Swing {
-            amplitude_deg: SWING_DEG,
-            rate_degps: rate,
-            start_s: START_S,
-            swings: 2,
-        }
+    let steering = |rate: f64| SteeringFile::Swing {
+        amplitude_deg: SWING_DEG,
+        rate_degps: rate,
+        start_s: START_S,
+        swings: 2,
     };
     for &v in speeds {
         for &rate in rates {
             let duration = START_S + 5.0 * SWING_DEG / rate + 1.0;
-            let s = car(GeometryKind::Articulated, v, "AngleDeg(0.0)", duration, duration / 2.0, &format!("swing_car_{v}_{rate}"))?
-                .edited(|f| f.driver.steering = steering(rate))?;
+            let s = car(
+                GeometryKind::Articulated,
+                v,
+                "AngleDeg(0.0)",
+                duration,
+                duration / 2.0,
+                &format!("swing_car_{v}_{rate}"),
+            )?
+            .edited(|f| f.driver.steering = steering(rate))?;
             scen.push(s);
             meta.push(("reference car", rate));
         }
@@ -569,9 +584,7 @@ pub fn swings(
                     (l1_m * x.kin.gamma_rate_radps / (l1_m * x.kin.gamma_rad.cos() + l2_m)).abs()
                 }))
                 .to_degrees(),
-                summary: analyse_trace(s, trace)
-                    .map_err(crate::Error::from)?
-                    .summary,
+                summary: analyse_trace(s, trace).map_err(crate::Error::from)?.summary,
             };
             Ok(out)
         })
@@ -616,11 +629,22 @@ pub fn explain() -> Result<Explanation> {
     let mut next = || traces.next().unwrap_or_default();
     let t = next();
     let k_of = |sum: &Summary| (sum.k_alpha.unwrap_or(0.0), sum.k_beta.unwrap_or(0.0));
-    let k5 = k_of(&analyse_trace(&scen[1], next()).map_err(crate::Error::from)?.summary);
-    let k9 = k_of(&analyse_trace(&scen[2], next()).map_err(crate::Error::from)?.summary);
+    let k5 = k_of(
+        &analyse_trace(&scen[1], next())
+            .map_err(crate::Error::from)?
+            .summary,
+    );
+    let k9 = k_of(
+        &analyse_trace(&scen[2], next())
+            .map_err(crate::Error::from)?
+            .summary,
+    );
     let committed = analyse_trace(&s, t).map_err(crate::Error::from)?;
-    let whole = analyse_trace(&s.edited(|f| f.analysis.steady_after_s = Some(0.0))?, committed.trace.clone())
-        .map_err(crate::Error::from)?;
+    let whole = analyse_trace(
+        &s.edited(|f| f.analysis.steady_after_s = Some(0.0))?,
+        committed.trace.clone(),
+    )
+    .map_err(crate::Error::from)?;
     let given = analyse_trace(
         &s.edited(|f| {
             f.analysis.k_alpha = Some(k5.0);
@@ -631,7 +655,13 @@ pub fn explain() -> Result<Explanation> {
     .map_err(crate::Error::from)?;
     let car = VehicleParams::car(kind, 5.0, "");
     let l = car.wheelbase_m;
-    let k = understeer_gradient(car.mass_kg, l, car.cg_ahead_of_rear_m, 2.0 * CAR_CF, 2.0 * CAR_CR);
+    let k = understeer_gradient(
+        car.mass_kg,
+        l,
+        car.cg_ahead_of_rear_m,
+        2.0 * CAR_CF,
+        2.0 * CAR_CR,
+    );
     let samples = &committed.trace.samples;
     let dist = |pred: &dyn Fn(&Sample) -> bool| {
         samples
@@ -683,43 +713,84 @@ fn pct(s: &Summary) -> f64 {
     s.percentage_final_error_m.unwrap_or(f64::NAN)
 }
 
-fn write_report(rep: &mut Report, runs: &[TransientRun], sw: &[Swing], ex: &Explanation) -> Result<()> {
+fn write_report(
+    rep: &mut Report,
+    runs: &[TransientRun],
+    sw: &[Swing],
+    ex: &Explanation,
+) -> Result<()> {
     // Keys: the anchor speed's runs and the anchor swing, which both sizes make.
     for r in runs.iter().filter(|r| r.speed_mps == QUICK_SPEED_MPS) {
         let k = r.key();
-        rep.keys.push((format!("{k}_ideal_final_error_m"), r.in_sample.ideal_final_error_m));
-        rep.keys.push((format!("{k}_percentage_steady_k_final_error_m"), pct(&r.out_of_sample)));
-        rep.keys.push((format!("{k}_percentage_own_k_final_error_m"), pct(&r.in_sample)));
+        rep.keys.push((
+            format!("{k}_ideal_final_error_m"),
+            r.in_sample.ideal_final_error_m,
+        ));
+        rep.keys.push((
+            format!("{k}_percentage_steady_k_final_error_m"),
+            pct(&r.out_of_sample),
+        ));
+        rep.keys.push((
+            format!("{k}_percentage_own_k_final_error_m"),
+            pct(&r.in_sample),
+        ));
         for (name, v) in &r.figures {
             rep.keys.push((format!("{k}_{name}"), *v));
         }
     }
-    for s in sw.iter().filter(|s| s.vehicle == "reference car" && (s.speed_mps - QUICK_SWING.0).abs() < 0.05 && s.rate_degps == QUICK_SWING.1) {
+    for s in sw.iter().filter(|s| {
+        s.vehicle == "reference car"
+            && (s.speed_mps - QUICK_SWING.0).abs() < 0.05
+            && s.rate_degps == QUICK_SWING.1
+    }) {
         rep.keys.push(("swing_car_alpha_deg".into(), s.alpha_deg));
         rep.keys.push(("swing_car_beta_deg".into(), s.beta_deg));
-        rep.keys.push(("swing_car_expected_deg".into(), s.expected_deg));
+        rep.keys
+            .push(("swing_car_expected_deg".into(), s.expected_deg));
     }
-    rep.keys.push(("explain_ideal_final_error_m".into(), ex.ideal_m));
-    rep.keys.push(("explain_committed_final_error_m".into(), ex.committed.0));
-    rep.keys.push(("explain_committed_k_alpha".into(), ex.committed.1 .0));
-    rep.keys.push(("explain_steady5_final_error_m".into(), ex.steady_5.0));
-    rep.keys.push(("explain_whole_run_final_error_m".into(), ex.whole_run.0));
+    rep.keys
+        .push(("explain_ideal_final_error_m".into(), ex.ideal_m));
+    rep.keys
+        .push(("explain_committed_final_error_m".into(), ex.committed.0));
+    rep.keys
+        .push(("explain_committed_k_alpha".into(), ex.committed.1 .0));
+    rep.keys
+        .push(("explain_steady5_final_error_m".into(), ex.steady_5.0));
+    rep.keys
+        .push(("explain_whole_run_final_error_m".into(), ex.whole_run.0));
 
     // The manoeuvre table.
     let header = [
-        "manoeuvre", "geometry", "V (m/s)", "γ amplitude (deg)", "distance (m)",
-        "ideal (m)", "percentage, steady-turn k (m)", "percentage, own k (m)", "replay (m)",
-        "steady k_α", "steady k_β", "own k_α", "own k_β",
+        "manoeuvre",
+        "geometry",
+        "V (m/s)",
+        "γ amplitude (deg)",
+        "distance (m)",
+        "ideal (m)",
+        "percentage, steady-turn k (m)",
+        "percentage, own k (m)",
+        "replay (m)",
+        "steady k_α",
+        "steady k_β",
+        "own k_α",
+        "own k_β",
     ];
     let rows: Vec<Vec<String>> = runs
         .iter()
         .map(|r| {
-            let (ka, kb) = (r.in_sample.k_alpha.unwrap_or(f64::NAN), r.in_sample.k_beta.unwrap_or(f64::NAN));
+            let (ka, kb) = (
+                r.in_sample.k_alpha.unwrap_or(f64::NAN),
+                r.in_sample.k_beta.unwrap_or(f64::NAN),
+            );
             vec![
                 r.manoeuvre.clone(),
                 r.kind.abbreviation().into(),
                 fixed(r.speed_mps, 0),
-                if r.amplitude_deg > 0.0 { fixed(r.amplitude_deg, 2) } else { "path".into() },
+                if r.amplitude_deg > 0.0 {
+                    fixed(r.amplitude_deg, 2)
+                } else {
+                    "path".into()
+                },
                 fixed(r.in_sample.distance_m, 1),
                 fixed(r.in_sample.ideal_final_error_m, 3),
                 fixed(pct(&r.out_of_sample), 3),
@@ -732,7 +803,8 @@ fn write_report(rep: &mut Report, runs: &[TransientRun], sw: &[Swing], ex: &Expl
             ]
         })
         .collect();
-    rep.files.push(("manoeuvres.csv".into(), csv_text(&header, &rows)));
+    rep.files
+        .push(("manoeuvres.csv".into(), csv_text(&header, &rows)));
 
     let fig_table = |which: &dyn Fn(&TransientRun) -> bool, names: &[(&str, &str, usize)]| {
         let mut h = vec!["manoeuvre".to_string(), "geometry".into(), "V (m/s)".into()];
@@ -741,40 +813,64 @@ fn write_report(rep: &mut Report, runs: &[TransientRun], sw: &[Swing], ex: &Expl
             .iter()
             .filter(|r| which(r))
             .map(|r| {
-                let mut row = vec![r.manoeuvre.clone(), r.kind.abbreviation().into(), fixed(r.speed_mps, 0)];
+                let mut row = vec![
+                    r.manoeuvre.clone(),
+                    r.kind.abbreviation().into(),
+                    fixed(r.speed_mps, 0),
+                ];
                 row.extend(names.iter().map(|n| fixed(r.figure(n.0), n.2)));
                 row
             })
             .collect();
         (h, rows)
     };
-    let (step_h, step_rows) = fig_table(&|r| r.manoeuvre == "step", &[
-        ("yaw_rate_steady_degps", "steady yaw rate (deg/s)", 3),
-        ("yaw_rate_bicycle_degps", "bicycle model (deg/s)", 3),
-        ("response_time_s", "response time (s)", 3),
-        ("overshoot", "yaw-rate overshoot", 3),
-        ("k_alpha_max", "largest α/γ", 4),
-        ("k_beta_max", "largest β/γ", 4),
-    ]);
-    rep.files.push(("step.csv".into(), csv_text(&step_h, &step_rows)));
-    let (sine_h, sine_rows) = fig_table(&|r| r.manoeuvre.starts_with("sine"), &[
-        ("k_alpha_dynamic", "|α|/|γ|", 4),
-        ("alpha_lag_deg", "α lag (deg)", 1),
-        ("k_beta_dynamic", "|β|/|γ|", 4),
-        ("beta_lag_deg", "β lag (deg)", 1),
-    ]);
-    rep.files.push(("sine.csv".into(), csv_text(&sine_h, &sine_rows)));
-    let (lane_h, lane_rows) = fig_table(&|r| r.manoeuvre == "lane change", &[
-        ("gamma_max_deg", "largest |γ| (deg)", 2),
-        ("lat_accel_max_mps2", "largest |a_y| (m/s²)", 2),
-        ("deviation_max_m", "largest deviation (m)", 3),
-        ("cone_clearance_min_m", "smallest cone clearance (m)", 3),
-    ]);
-    rep.files.push(("lane_change.csv".into(), csv_text(&lane_h, &lane_rows)));
+    let (step_h, step_rows) = fig_table(
+        &|r| r.manoeuvre == "step",
+        &[
+            ("yaw_rate_steady_degps", "steady yaw rate (deg/s)", 3),
+            ("yaw_rate_bicycle_degps", "bicycle model (deg/s)", 3),
+            ("response_time_s", "response time (s)", 3),
+            ("overshoot", "yaw-rate overshoot", 3),
+            ("k_alpha_max", "largest α/γ", 4),
+            ("k_beta_max", "largest β/γ", 4),
+        ],
+    );
+    rep.files
+        .push(("step.csv".into(), csv_text(&step_h, &step_rows)));
+    let (sine_h, sine_rows) = fig_table(
+        &|r| r.manoeuvre.starts_with("sine"),
+        &[
+            ("k_alpha_dynamic", "|α|/|γ|", 4),
+            ("alpha_lag_deg", "α lag (deg)", 1),
+            ("k_beta_dynamic", "|β|/|γ|", 4),
+            ("beta_lag_deg", "β lag (deg)", 1),
+        ],
+    );
+    rep.files
+        .push(("sine.csv".into(), csv_text(&sine_h, &sine_rows)));
+    let (lane_h, lane_rows) = fig_table(
+        &|r| r.manoeuvre == "lane change",
+        &[
+            ("gamma_max_deg", "largest |γ| (deg)", 2),
+            ("lat_accel_max_mps2", "largest |a_y| (m/s²)", 2),
+            ("deviation_max_m", "largest deviation (m)", 3),
+            ("cone_clearance_min_m", "smallest cone clearance (m)", 3),
+        ],
+    );
+    rep.files
+        .push(("lane_change.csv".into(), csv_text(&lane_h, &lane_rows)));
     let swing_h = [
-        "vehicle", "l₁ (m)", "V (m/s)", "|γ̇| commanded (deg/s)", "|γ̇| measured (deg/s)",
-        "α·sgn γ̇ (deg)", "β·sgn γ̇ (deg)", "atan(l₁|γ̇|/V) (deg)", "γ̇ term of eq. (4) (deg/s)",
-        "ideal (m)", "percentage, own k (m)",
+        "vehicle",
+        "l₁ (m)",
+        "V (m/s)",
+        "|γ̇| commanded (deg/s)",
+        "|γ̇| measured (deg/s)",
+        "α·sgn γ̇ (deg)",
+        "β·sgn γ̇ (deg)",
+        "atan(l₁|γ̇|/V) (deg)",
+        "γ̇ term of eq. (4) (deg/s)",
+        "ideal (m)",
+        "percentage, own k (m)",
     ];
     let swing_rows: Vec<Vec<String>> = sw
         .iter()
@@ -794,12 +890,19 @@ fn write_report(rep: &mut Report, runs: &[TransientRun], sw: &[Swing], ex: &Expl
             ]
         })
         .collect();
-    rep.files.push(("swing.csv".into(), csv_text(&swing_h, &swing_rows)));
+    rep.files
+        .push(("swing.csv".into(), csv_text(&swing_h, &swing_rows)));
 
     // Figures from the runs.
     let ratio = |a: f64, b: f64| a / b;
-    let out_ratios: Vec<f64> = runs.iter().map(|r| ratio(pct(&r.out_of_sample), r.in_sample.ideal_final_error_m)).collect();
-    let in_ratios: Vec<f64> = runs.iter().map(|r| ratio(pct(&r.in_sample), r.in_sample.ideal_final_error_m)).collect();
+    let out_ratios: Vec<f64> = runs
+        .iter()
+        .map(|r| ratio(pct(&r.out_of_sample), r.in_sample.ideal_final_error_m))
+        .collect();
+    let in_ratios: Vec<f64> = runs
+        .iter()
+        .map(|r| ratio(pct(&r.in_sample), r.in_sample.ideal_final_error_m))
+        .collect();
     let range = |xs: &[f64]| {
         let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -811,11 +914,30 @@ fn write_report(rep: &mut Report, runs: &[TransientRun], sw: &[Swing], ex: &Expl
         .filter(|r| r.manoeuvre == "step")
         .map(|r| r.figure("yaw_rate_steady_degps") / r.figure("yaw_rate_bicycle_degps") - 1.0)
         .collect();
-    let sines: Vec<&TransientRun> = runs.iter().filter(|r| r.manoeuvre.starts_with("sine")).collect();
-    let (alag_lo, alag_hi) = range(&sines.iter().map(|r| r.figure("alpha_lag_deg")).collect::<Vec<_>>());
-    let (blag_lo, blag_hi) = range(&sines.iter().map(|r| r.figure("beta_lag_deg")).collect::<Vec<_>>());
-    let dyn_ratio: Vec<f64> = sines.iter().map(|r| r.figure("k_alpha_dynamic") / r.k_steady.0).collect();
-    let dyn_ratio_b: Vec<f64> = sines.iter().map(|r| r.figure("k_beta_dynamic") / r.k_steady.1).collect();
+    let sines: Vec<&TransientRun> = runs
+        .iter()
+        .filter(|r| r.manoeuvre.starts_with("sine"))
+        .collect();
+    let (alag_lo, alag_hi) = range(
+        &sines
+            .iter()
+            .map(|r| r.figure("alpha_lag_deg"))
+            .collect::<Vec<_>>(),
+    );
+    let (blag_lo, blag_hi) = range(
+        &sines
+            .iter()
+            .map(|r| r.figure("beta_lag_deg"))
+            .collect::<Vec<_>>(),
+    );
+    let dyn_ratio: Vec<f64> = sines
+        .iter()
+        .map(|r| r.figure("k_alpha_dynamic") / r.k_steady.0)
+        .collect();
+    let dyn_ratio_b: Vec<f64> = sines
+        .iter()
+        .map(|r| r.figure("k_beta_dynamic") / r.k_steady.1)
+        .collect();
     let speeds: Vec<f64> = {
         let mut v: Vec<f64> = runs.iter().map(|r| r.speed_mps).collect();
         v.sort_by(f64::total_cmp);
@@ -837,15 +959,29 @@ fn write_report(rep: &mut Report, runs: &[TransientRun], sw: &[Swing], ex: &Expl
     let _ = writeln!(md, "- **Out of sample the percentage model helps on every manoeuvre here: its final error is {}–{} of ignoring slip** (steady-turn k, {} runs over AS, RS, ES, {speed_text}; worse than ideal in {} of them). With k fitted on the manoeuvre itself it is {}–{} of ideal (worse in {}). Replay stays below {:.1e} m.", fixed(olo, 3), fixed(ohi, 3), runs.len(), worse(&out_ratios), fixed(ilo, 3), fixed(ihi, 3), worse(&in_ratios), runs.iter().map(|r| r.in_sample.replay_final_error_m).fold(0.0, f64::max));
     let (slo, shi) = range(&step_err);
     let steps: Vec<&TransientRun> = runs.iter().filter(|r| r.manoeuvre == "step").collect();
-    let (bplo, bphi) = range(&steps.iter().map(|r| r.figure("k_beta_max") / r.k_steady.1).collect::<Vec<_>>());
-    let (aplo, aphi) = range(&steps.iter().map(|r| r.figure("k_alpha_max") / r.k_steady.0).collect::<Vec<_>>());
+    let (bplo, bphi) = range(
+        &steps
+            .iter()
+            .map(|r| r.figure("k_beta_max") / r.k_steady.1)
+            .collect::<Vec<_>>(),
+    );
+    let (aplo, aphi) = range(
+        &steps
+            .iter()
+            .map(|r| r.figure("k_alpha_max") / r.k_steady.0)
+            .collect::<Vec<_>>(),
+    );
     let _ = writeln!(md, "- **Step steer settles on the linear bicycle model**: steady yaw rate within {:+.2} % to {:+.2} % of r = n V γ/(L + K V²) (K = {:.3e} rad/(m/s²), n = 2 for ES) over the 3 geometries at {speed_text} (the largest departure at 5 m/s, γ = 24°, where the small-angle model's own error is of order γ²). On the way there the slip is no fixed share of γ: β/γ peaks at {}–{} × the steady k_β just after the ramp (the front tyres alone start the yaw), while α/γ rises without overshoot to {}–{} × k_α.", 100.0 * slo, 100.0 * shi, understeer_gradient(1500.0, 2.6, 1.43, 2.0 * CAR_CF, 2.0 * CAR_CR), fixed(bplo, 2), fixed(bphi, 2), fixed(aplo, 3), fixed(aphi, 3));
     let (dlo, dhi) = range(&dyn_ratio);
     let (dblo, dbhi) = range(&dyn_ratio_b);
     // The anchor run, which both sizes make, as the worked example.
     let example = sines
         .iter()
-        .find(|r| r.kind == GeometryKind::Ackermann && r.speed_mps == QUICK_SPEED_MPS && r.manoeuvre == "sine 1 Hz")
+        .find(|r| {
+            r.kind == GeometryKind::Ackermann
+                && r.speed_mps == QUICK_SPEED_MPS
+                && r.manoeuvre == "sine 1 Hz"
+        })
         .map_or(String::new(), |r| {
             let (g, lag) = (r.figure("k_alpha_dynamic"), r.figure("alpha_lag_deg"));
             format!(
@@ -858,17 +994,46 @@ fn write_report(rep: &mut Report, runs: &[TransientRun], sw: &[Swing], ex: &Expl
             )
         });
     let _ = writeln!(md, "- **Sine steer: α lags γ, β does not follow it either.** α lags the steering by {}° to {}° and β is shifted by {}° to {}° (negative: β leads; first harmonic over the last two periods at 0.5 and 1 Hz; the lag grows with frequency and speed); the dynamic |α|/|γ| is {}–{} × the steady k_α, |β|/|γ| {}–{} × k_β. A least-squares k over the manoeuvre is the in-phase part |α| cos φ/|γ| {example}, which is why k fitted on the sine itself does worse than the steady-turn k in {} of {} sine runs, and worse than ignoring slip in {} of them.", sines.iter().filter(|r| pct(&r.in_sample) > pct(&r.out_of_sample)).count(), sines.len(), fixed(alag_lo, 1), fixed(alag_hi, 1), fixed(blag_lo, 1), fixed(blag_hi, 1), fixed(dlo, 2), fixed(dhi, 2), fixed(dblo, 2), fixed(dbhi, 2), worse(&sines.iter().map(|r| pct(&r.in_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()));
-    let lanes: Vec<&TransientRun> = runs.iter().filter(|r| r.manoeuvre == "lane change").collect();
-    let (clo, _) = range(&lanes.iter().map(|r| r.figure("cone_clearance_min_m")).collect::<Vec<_>>());
-    let (_, ahi) = range(&lanes.iter().map(|r| r.figure("lat_accel_max_mps2")).collect::<Vec<_>>());
+    let lanes: Vec<&TransientRun> = runs
+        .iter()
+        .filter(|r| r.manoeuvre == "lane change")
+        .collect();
+    let (clo, _) = range(
+        &lanes
+            .iter()
+            .map(|r| r.figure("cone_clearance_min_m"))
+            .collect::<Vec<_>>(),
+    );
+    let (_, ahi) = range(
+        &lanes
+            .iter()
+            .map(|r| r.figure("lat_accel_max_mps2"))
+            .collect::<Vec<_>>(),
+    );
     let hits: Vec<String> = lanes
         .iter()
         .filter(|r| r.figure("cone_clearance_min_m") < 0.0)
-        .map(|r| format!("{} at {} m/s by {} m", r.kind.abbreviation(), fixed(r.speed_mps, 0), fixed(-r.figure("cone_clearance_min_m"), 3)))
+        .map(|r| {
+            format!(
+                "{} at {} m/s by {} m",
+                r.kind.abbreviation(),
+                fixed(r.speed_mps, 0),
+                fixed(-r.figure("cone_clearance_min_m"), 3)
+            )
+        })
         .collect();
     let _ = writeln!(md, "- **Double lane change**: the percentage model with the steady-turn k cuts the ideal error to {}–{} of it (largest |a_y| {} m/s²). The pure-pursuit follower stays inside the cones except {} (it cuts the offset lane's corners: a cone hit, an invalid run in ISO 3888-1 terms; smallest clearance {} m).", fixed(range(&lanes.iter().map(|r| pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()).0, 3), fixed(range(&lanes.iter().map(|r| pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()).1, 3), fixed(ahi, 2), if hits.is_empty() { "nowhere".to_string() } else { hits.join(", ") }, fixed(clo, 3));
     let car_sw: Vec<&Swing> = sw.iter().filter(|s| s.vehicle == "reference car").collect();
-    if let (Some(lo), Some(hi)) = (car_sw.iter().map(|s| s.alpha_deg.abs().max(s.beta_deg.abs())).reduce(f64::min), car_sw.iter().map(|s| s.alpha_deg.abs().max(s.beta_deg.abs())).reduce(f64::max)) {
+    if let (Some(lo), Some(hi)) = (
+        car_sw
+            .iter()
+            .map(|s| s.alpha_deg.abs().max(s.beta_deg.abs()))
+            .reduce(f64::min),
+        car_sw
+            .iter()
+            .map(|s| s.alpha_deg.abs().max(s.beta_deg.abs()))
+            .reduce(f64::max),
+    ) {
         let (elo, ehi) = range(&car_sw.iter().map(|s| s.expected_deg).collect::<Vec<_>>());
         let _ = writeln!(md, "- **RS articulation at walking pace: the slip is not atan(l₁ γ̇ / V).** Swinging at 5–20 deg/s at 0.5–2 m/s, the measured |α|, |β| stay within {}–{}° while atan(l₁|γ̇|/V) is {}–{}°: the frames follow eq. (4)'s γ̇ term (the rear frame yaws by −l₁γ̇/(l₁ cos γ + l₂)), which needs no lateral sliding of either axle; what slip there is grows with V γ̇ (the lateral acceleration of the swing), not with γ̇/V. atan(l₁ γ̇/V) is the slip of a front axle that slides sideways at l₁ γ̇ while the rear frame holds its heading — the *apparent* slip α − β that a model without the γ̇ term would need to close the path, not a tyre slip angle (table below).", fixed(lo, 4), fixed(hi, 4), fixed(elo, 1), fixed(ehi, 1));
     }
@@ -895,15 +1060,41 @@ fn write_report(rep: &mut Report, runs: &[TransientRun], sw: &[Swing], ex: &Expl
     let _ = writeln!(md, "\n## The transient_ackermann percentage model\n");
     let ex_h = ["k", "k_α", "k_β", "percentage final error (m)"];
     let ex_rows = vec![
-        vec!["fitted over t ≥ 16 s (kinematic_replay.md)".into(), fixed(ex.committed.1 .0, 4), fixed(ex.committed.1 .1, 4), fixed(ex.committed.0, 3)],
-        vec!["fitted over the whole run".into(), fixed(ex.whole_run.1 .0, 4), fixed(ex.whole_run.1 .1, 4), fixed(ex.whole_run.0, 3)],
-        vec!["steady 8° turn at 5 m/s".into(), fixed(ex.steady_5.1 .0, 4), fixed(ex.steady_5.1 .1, 4), fixed(ex.steady_5.0, 3)],
-        vec!["steady 2° turn at 9 m/s".into(), fixed(ex.steady_9.0, 4), fixed(ex.steady_9.1, 4), "—".into()],
-        vec!["none (ideal dead reckoning)".into(), "0".into(), "0".into(), fixed(ex.ideal_m, 3)],
+        vec![
+            "fitted over t ≥ 16 s (kinematic_replay.md)".into(),
+            fixed(ex.committed.1 .0, 4),
+            fixed(ex.committed.1 .1, 4),
+            fixed(ex.committed.0, 3),
+        ],
+        vec![
+            "fitted over the whole run".into(),
+            fixed(ex.whole_run.1 .0, 4),
+            fixed(ex.whole_run.1 .1, 4),
+            fixed(ex.whole_run.0, 3),
+        ],
+        vec![
+            "steady 8° turn at 5 m/s".into(),
+            fixed(ex.steady_5.1 .0, 4),
+            fixed(ex.steady_5.1 .1, 4),
+            fixed(ex.steady_5.0, 3),
+        ],
+        vec![
+            "steady 2° turn at 9 m/s".into(),
+            fixed(ex.steady_9.0, 4),
+            fixed(ex.steady_9.1, 4),
+            "—".into(),
+        ],
+        vec![
+            "none (ideal dead reckoning)".into(),
+            "0".into(),
+            "0".into(),
+            fixed(ex.ideal_m, 3),
+        ],
     ];
     md.push_str(&md_table(&ex_h, &ex_rows));
     let _ = writeln!(md, "\nSpeed 5 m/s to 10 s, 9 m/s from 14 s; {} % of Σγ² (the fit's weight over the whole run) lies at V ≥ 8 m/s.", fixed(100.0 * ex.fit_weight_fast, 0));
-    rep.files.push(("explanation.csv".into(), csv_text(&ex_h, &ex_rows)));
+    rep.files
+        .push(("explanation.csv".into(), csv_text(&ex_h, &ex_rows)));
     rep.files.push(("slip.svg".into(), slip_chart(runs)?));
     rep.markdown = md;
     Ok(())
@@ -940,10 +1131,20 @@ fn slip_chart(runs: &[TransientRun]) -> Result<String> {
         y_label: "α/γ, β/γ".into(),
         ..Default::default()
     };
-    a.series.push(Series::new("α/γ", ratio(|x| x.kin.alpha_rad)).color(1));
-    a.series.push(Series::new("β/γ", ratio(|x| x.kin.beta_rad)).color(2));
-    a.series.push(Series::new("steady k_α", vec![(ramp_end, k.0), (t_end, k.0)]).color(1).dashed());
-    a.series.push(Series::new("steady k_β", vec![(ramp_end, k.1), (t_end, k.1)]).color(2).dashed());
+    a.series
+        .push(Series::new("α/γ", ratio(|x| x.kin.alpha_rad)).color(1));
+    a.series
+        .push(Series::new("β/γ", ratio(|x| x.kin.beta_rad)).color(2));
+    a.series.push(
+        Series::new("steady k_α", vec![(ramp_end, k.0), (t_end, k.0)])
+            .color(1)
+            .dashed(),
+    );
+    a.series.push(
+        Series::new("steady k_β", vec![(ramp_end, k.1), (t_end, k.1)])
+            .color(2)
+            .dashed(),
+    );
     let sine = &traces[1].samples;
     let pts = |f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
         sine.iter().map(|x| (x.t_s, f(x).to_degrees())).collect()
@@ -954,9 +1155,19 @@ fn slip_chart(runs: &[TransientRun]) -> Result<String> {
         y_label: "angle (deg)".into(),
         ..Default::default()
     };
-    b.series.push(Series::new("α", pts(&|x| x.kin.alpha_rad)).color(1));
-    b.series.push(Series::new("k_α γ (steady k)", pts(&|x| k.0 * x.kin.gamma_rad)).color(1).dashed());
-    b.series.push(Series::new("β", pts(&|x| x.kin.beta_rad)).color(2));
-    b.series.push(Series::new("k_β γ (steady k)", pts(&|x| k.1 * x.kin.gamma_rad)).color(2).dashed());
+    b.series
+        .push(Series::new("α", pts(&|x| x.kin.alpha_rad)).color(1));
+    b.series.push(
+        Series::new("k_α γ (steady k)", pts(&|x| k.0 * x.kin.gamma_rad))
+            .color(1)
+            .dashed(),
+    );
+    b.series
+        .push(Series::new("β", pts(&|x| x.kin.beta_rad)).color(2));
+    b.series.push(
+        Series::new("k_β γ (steady k)", pts(&|x| k.1 * x.kin.gamma_rad))
+            .color(2)
+            .dashed(),
+    );
     panels_to_svg(&[a, b])
 }
