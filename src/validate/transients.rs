@@ -76,6 +76,8 @@ pub struct TransientRun {
     pub speed_mps: f64,
     /// Steering amplitude (deg); 0 for the path follower.
     pub amplitude_deg: f64,
+    /// Tyre relaxation length σ (m); 0 for the reference car.
+    pub relaxation_m: f64,
     /// k (α, β) of the steady turn at the same speed.
     pub k_steady: (f64, f64),
     /// The run with k from the steady turn.
@@ -162,9 +164,30 @@ fn car(
     steady_after_s: f64,
     name: &str,
 ) -> Result<Scenario> {
+    car_lagged(kind, v, steering, duration_s, steady_after_s, name, 0.0)
+}
+
+/// [`car`] with tyres of relaxation length `sigma_m` (m).
+fn car_lagged(
+    kind: GeometryKind,
+    v: f64,
+    steering: &str,
+    duration_s: f64,
+    steady_after_s: f64,
+    name: &str,
+    sigma_m: f64,
+) -> Result<Scenario> {
     let mut p = VehicleParams::car(kind, v, steering);
     p.duration_s = duration_s;
     p.steady_after_s = steady_after_s;
+    if sigma_m > 0.0 {
+        for t in [&mut p.front_tyre, &mut p.rear_tyre] {
+            *t = format!(
+                "{}, relaxation_length_m: {sigma_m:?})",
+                t.trim_end_matches(')')
+            );
+        }
+    }
     p.scenario(name)
 }
 
@@ -320,6 +343,7 @@ fn lane_figures(d: &DoubleLaneChange, trace: &Trace) -> Vec<(&'static str, f64)>
 /// A planned manoeuvre run: its scenario and how to read its trace.
 struct Planned {
     manoeuvre: String,
+    relaxation_m: f64,
     kind: GeometryKind,
     speed_mps: f64,
     amplitude_deg: f64,
@@ -349,6 +373,7 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
             )?);
             plan.push(Planned {
                 manoeuvre: "step".into(),
+                relaxation_m: 0.0,
                 kind,
                 speed_mps: v,
                 amplitude_deg: amp,
@@ -368,6 +393,7 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
             for f in SINE_HZ {
                 plan.push(Planned {
                     manoeuvre: format!("sine {f} Hz"),
+                    relaxation_m: 0.0,
                     kind,
                     speed_mps: v,
                     amplitude_deg: amp,
@@ -394,6 +420,7 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
             let lookahead = (0.6 * v).max(4.0);
             plan.push(Planned {
                 manoeuvre: "lane change".into(),
+                relaxation_m: 0.0,
                 kind,
                 speed_mps: v,
                 amplitude_deg: 0.0,
@@ -418,7 +445,13 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
             );
         }
     }
-    let traces = simulate_all(&scen)?;
+    analyse_plan(&scen, plan)
+}
+
+/// Simulates `scen` and reads each planned manoeuvre: k of its steady
+/// turn, then the manoeuvre analysed with that k and with its own.
+fn analyse_plan(scen: &[Scenario], plan: Vec<Planned>) -> Result<Vec<TransientRun>> {
+    let traces = simulate_all(scen)?;
     // k of each steady turn, then each manoeuvre analysed twice.
     let mut traces: Vec<Option<Trace>> = traces.into_iter().map(Some).collect();
     let steady_k = |i: usize, traces: &mut Vec<Option<Trace>>| -> Result<(f64, f64)> {
@@ -461,6 +494,7 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
             kind: p.kind,
             speed_mps: p.speed_mps,
             amplitude_deg: p.amplitude_deg,
+            relaxation_m: p.relaxation_m,
             k_steady: k,
             out_of_sample: oos.summary,
             in_sample: ins.summary,
@@ -468,6 +502,52 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
         });
     }
     Ok(runs)
+}
+
+/// Relaxation lengths σ of the tyre-lag study (m): 0 (the reference car)
+/// and passenger-car values (0.3–0.7 m, Pacejka 2006, §7.2).
+pub const RELAXATION_M: [f64; 3] = [0.0, 0.3, 0.6];
+
+/// The 1 Hz sine steer of AS at the anchor speed with tyres of each
+/// relaxation length in [`RELAXATION_M`], each with its own steady turn.
+pub fn relaxation() -> Result<Vec<TransientRun>> {
+    let (kind, v, f) = (GeometryKind::Ackermann, QUICK_SPEED_MPS, 1.0);
+    let amp = steering_for_accel_deg(kind, v, LAT_ACCEL_MPS2);
+    let mut scen = Vec::new();
+    let mut plan = Vec::new();
+    for sigma in RELAXATION_M {
+        let steady = scen.len();
+        scen.push(car_lagged(
+            kind,
+            v,
+            &format!("AngleDeg({amp:?})"),
+            12.0,
+            6.0,
+            &format!("steady_sigma_{sigma}"),
+            sigma,
+        )?);
+        plan.push(Planned {
+            manoeuvre: format!("sine {f} Hz"),
+            relaxation_m: sigma,
+            kind,
+            speed_mps: v,
+            amplitude_deg: amp,
+            steady,
+            index: scen.len(),
+            lane: None,
+            frequency_hz: Some(f),
+        });
+        scen.push(car_lagged(
+            kind,
+            v,
+            &format!("SineSteer(amplitude_deg: {amp:?}, frequency_hz: {f:?}, periods: {SINE_PERIODS:?}, start_s: {START_S:?})"),
+            START_S + SINE_PERIODS / f + 2.0,
+            0.0,
+            &format!("sine_sigma_{sigma}"),
+            sigma,
+        )?);
+    }
+    analyse_plan(&scen, plan)
 }
 
 /// One articulation swing and its slip against atan(l₁ γ̇ / V).
@@ -705,8 +785,18 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         &size.pick(LHD_SWING_RATES_DEGPS.to_vec(), vec![]),
     )?;
     let ex = explain()?;
-    write_report(&mut rep, &runs, &sw, &ex)?;
+    let lag = relaxation()?;
+    write_report(&mut rep, &runs, &sw, &ex, &lag)?;
     Ok(rep)
+}
+
+/// "a–b unit", or "a unit" where the range is one value.
+fn span(lo: f64, hi: f64, digits: usize, unit: &str) -> String {
+    if fixed(lo, digits) == fixed(hi, digits) {
+        format!("{}{unit}", fixed(lo, digits))
+    } else {
+        format!("{}–{}{unit}", fixed(lo, digits), fixed(hi, digits))
+    }
 }
 
 fn pct(s: &Summary) -> f64 {
@@ -718,6 +808,7 @@ fn write_report(
     runs: &[TransientRun],
     sw: &[Swing],
     ex: &Explanation,
+    lag: &[TransientRun],
 ) -> Result<()> {
     // Keys: the anchor speed's runs and the anchor swing, which both sizes make.
     for r in runs.iter().filter(|r| r.speed_mps == QUICK_SPEED_MPS) {
@@ -747,6 +838,16 @@ fn write_report(
         rep.keys.push(("swing_car_beta_deg".into(), s.beta_deg));
         rep.keys
             .push(("swing_car_expected_deg".into(), s.expected_deg));
+    }
+    for r in lag {
+        let k = format!("relaxation_{}", r.relaxation_m);
+        for name in ["alpha_lag_deg", "beta_lag_deg", "k_alpha_dynamic"] {
+            rep.keys.push((format!("{k}_{name}"), r.figure(name)));
+        }
+        rep.keys.push((
+            format!("{k}_percentage_steady_k_final_error_m"),
+            pct(&r.out_of_sample),
+        ));
     }
     rep.keys
         .push(("explain_ideal_final_error_m".into(), ex.ideal_m));
@@ -840,9 +941,9 @@ fn write_report(
     let (sine_h, sine_rows) = fig_table(
         &|r| r.manoeuvre.starts_with("sine"),
         &[
-            ("k_alpha_dynamic", "|α|/|γ|", 4),
+            ("k_alpha_dynamic", "α/γ amplitude", 4),
             ("alpha_lag_deg", "α lag (deg)", 1),
-            ("k_beta_dynamic", "|β|/|γ|", 4),
+            ("k_beta_dynamic", "β/γ amplitude", 4),
             ("beta_lag_deg", "β lag (deg)", 1),
         ],
     );
@@ -851,8 +952,8 @@ fn write_report(
     let (lane_h, lane_rows) = fig_table(
         &|r| r.manoeuvre == "lane change",
         &[
-            ("gamma_max_deg", "largest |γ| (deg)", 2),
-            ("lat_accel_max_mps2", "largest |a_y| (m/s²)", 2),
+            ("gamma_max_deg", "largest γ (deg)", 2),
+            ("lat_accel_max_mps2", "largest a_y (m/s²)", 2),
             ("deviation_max_m", "largest deviation (m)", 3),
             ("cone_clearance_min_m", "smallest cone clearance (m)", 3),
         ],
@@ -863,11 +964,11 @@ fn write_report(
         "vehicle",
         "l₁ (m)",
         "V (m/s)",
-        "|γ̇| commanded (deg/s)",
-        "|γ̇| measured (deg/s)",
+        "γ̇ commanded (deg/s)",
+        "γ̇ measured (deg/s)",
         "α·sgn γ̇ (deg)",
         "β·sgn γ̇ (deg)",
-        "atan(l₁|γ̇|/V) (deg)",
+        "atan(l₁ γ̇/V) (deg)",
         "γ̇ term of eq. (4) (deg/s)",
         "ideal (m)",
         "percentage, own k (m)",
@@ -944,10 +1045,11 @@ fn write_report(
         v.dedup();
         v
     };
-    let speed_text = format!(
-        "{}–{} m/s",
-        fixed(speeds.first().copied().unwrap_or(0.0), 0),
-        fixed(speeds.last().copied().unwrap_or(0.0), 0)
+    let speed_text = span(
+        speeds.first().copied().unwrap_or(0.0),
+        speeds.last().copied().unwrap_or(0.0),
+        0,
+        " m/s",
     );
 
     let mut md = String::new();
@@ -958,6 +1060,23 @@ fn write_report(
     let (ilo, ihi) = range(&in_ratios);
     let _ = writeln!(md, "- **Out of sample the percentage model helps on every manoeuvre here: its final error is {}–{} of ignoring slip** (steady-turn k, {} runs over AS, RS, ES, {speed_text}; worse than ideal in {} of them). With k fitted on the manoeuvre itself it is {}–{} of ideal (worse in {}). Replay stays below {:.1e} m.", fixed(olo, 3), fixed(ohi, 3), runs.len(), worse(&out_ratios), fixed(ilo, 3), fixed(ihi, 3), worse(&in_ratios), runs.iter().map(|r| r.in_sample.replay_final_error_m).fold(0.0, f64::max));
     let (slo, shi) = range(&step_err);
+    let worst_step = runs
+        .iter()
+        .filter(|r| r.manoeuvre == "step")
+        .max_by(|a, b| {
+            let dep = |r: &TransientRun| {
+                (r.figure("yaw_rate_steady_degps") / r.figure("yaw_rate_bicycle_degps") - 1.0).abs()
+            };
+            dep(a).total_cmp(&dep(b))
+        })
+        .map_or(String::new(), |r| {
+            format!(
+                "{} at {} m/s, γ = {}°",
+                r.kind.abbreviation(),
+                fixed(r.speed_mps, 0),
+                fixed(r.amplitude_deg, 1)
+            )
+        });
     let steps: Vec<&TransientRun> = runs.iter().filter(|r| r.manoeuvre == "step").collect();
     let (bplo, bphi) = range(
         &steps
@@ -971,9 +1090,29 @@ fn write_report(
             .map(|r| r.figure("k_alpha_max") / r.k_steady.0)
             .collect::<Vec<_>>(),
     );
-    let _ = writeln!(md, "- **Step steer settles on the linear bicycle model**: steady yaw rate within {:+.2} % to {:+.2} % of r = n V γ/(L + K V²) (K = {:.3e} rad/(m/s²), n = 2 for ES) over the 3 geometries at {speed_text} (the largest departure at 5 m/s, γ = 24°, where the small-angle model's own error is of order γ²). On the way there the slip is no fixed share of γ: β/γ peaks at {}–{} × the steady k_β just after the ramp (the front tyres alone start the yaw), while α/γ rises without overshoot to {}–{} × k_α.", 100.0 * slo, 100.0 * shi, understeer_gradient(1500.0, 2.6, 1.43, 2.0 * CAR_CF, 2.0 * CAR_CR), fixed(bplo, 2), fixed(bphi, 2), fixed(aplo, 3), fixed(aphi, 3));
+    let _ = writeln!(md, "- **Step steer settles on the linear bicycle model**: steady yaw rate within {:+.2} % to {:+.2} % of r = n V γ/(L + K V²) (K = {:.3e} rad/(m/s²), n = 2 for ES) over the 3 geometries at {speed_text} (the largest departure, {}, where the small-angle model's own error is of order γ²). On the way there the slip is no fixed share of γ: β/γ peaks at {}–{} × the steady k_β just after the ramp (the front tyres alone start the yaw), while α/γ rises without overshoot to {}–{} × k_α.", 100.0 * slo, 100.0 * shi, understeer_gradient(1500.0, 2.6, 1.43, 2.0 * CAR_CF, 2.0 * CAR_CR), worst_step, fixed(bplo, 2), fixed(bphi, 2), fixed(aplo, 3), fixed(aphi, 3));
     let (dlo, dhi) = range(&dyn_ratio);
     let (dblo, dbhi) = range(&dyn_ratio_b);
+    // Pairs (vehicle, speed) whose α lags more at 1 Hz than at 0.5 Hz.
+    let pairs: Vec<(&TransientRun, &TransientRun)> = sines
+        .iter()
+        .filter(|r| r.manoeuvre == "sine 0.5 Hz")
+        .filter_map(|r| {
+            sines
+                .iter()
+                .find(|q| {
+                    q.kind == r.kind && q.speed_mps == r.speed_mps && q.manoeuvre == "sine 1 Hz"
+                })
+                .map(|q| (*r, *q))
+        })
+        .collect();
+    let faster = (
+        pairs
+            .iter()
+            .filter(|(slow, fast)| fast.figure("alpha_lag_deg") > slow.figure("alpha_lag_deg"))
+            .count(),
+        pairs.len(),
+    );
     // The anchor run, which both sizes make, as the worked example.
     let example = sines
         .iter()
@@ -985,7 +1124,7 @@ fn write_report(
         .map_or(String::new(), |r| {
             let (g, lag) = (r.figure("k_alpha_dynamic"), r.figure("alpha_lag_deg"));
             format!(
-                " (AS, {} m/s, 1 Hz: {} × cos {}° = {} against the fitted {})",
+                "(AS, {} m/s, 1 Hz: {} × cos {}° = {} against the fitted {})",
                 fixed(r.speed_mps, 0),
                 fixed(g, 3),
                 fixed(lag, 1),
@@ -993,7 +1132,10 @@ fn write_report(
                 fixed(r.in_sample.k_alpha.unwrap_or(f64::NAN), 3)
             )
         });
-    let _ = writeln!(md, "- **Sine steer: α lags γ, β does not follow it either.** α lags the steering by {}° to {}° and β is shifted by {}° to {}° (negative: β leads; first harmonic over the last two periods at 0.5 and 1 Hz; the lag grows with frequency and speed); the dynamic |α|/|γ| is {}–{} × the steady k_α, |β|/|γ| {}–{} × k_β. A least-squares k over the manoeuvre is the in-phase part |α| cos φ/|γ| {example}, which is why k fitted on the sine itself does worse than the steady-turn k in {} of {} sine runs, and worse than ignoring slip in {} of them.", sines.iter().filter(|r| pct(&r.in_sample) > pct(&r.out_of_sample)).count(), sines.len(), fixed(alag_lo, 1), fixed(alag_hi, 1), fixed(blag_lo, 1), fixed(blag_hi, 1), fixed(dlo, 2), fixed(dhi, 2), fixed(dblo, 2), fixed(dbhi, 2), worse(&sines.iter().map(|r| pct(&r.in_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()));
+    let _ = writeln!(md, "- **Sine steer: α lags γ, β does not follow it either.** α lags the steering by {}° to {}° and β is shifted by {}° to {}° (negative: β leads; first harmonic over the last two periods at 0.5 and 1 Hz; α's lag is larger at 1 Hz than at 0.5 Hz for {} of {} vehicle–speed pairs); the dynamic |α|/|γ| is {}–{} × the steady k_α, |β|/|γ| {}–{} × k_β. A least-squares k over the manoeuvre is the in-phase part |α| cos φ/|γ| {example}, which is why k fitted on the sine itself does worse than the steady-turn k in {} of {} sine runs, and worse than ignoring slip in {} of them.", fixed(alag_lo, 1), fixed(alag_hi, 1), fixed(blag_lo, 1), fixed(blag_hi, 1), faster.0, faster.1, fixed(dlo, 2), fixed(dhi, 2), fixed(dblo, 2), fixed(dbhi, 2), sines.iter().filter(|r| pct(&r.in_sample) > pct(&r.out_of_sample)).count(), sines.len(), worse(&sines.iter().map(|r| pct(&r.in_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()));
+    if let (Some(first), Some(last)) = (lag.first(), lag.last()) {
+        let _ = writeln!(md, "- **The lag is the vehicle's, not the tyres'.** The reference car's tyres have no relaxation length; giving them σ = {}–{} m (passenger-car values) moves α's lag at 1 Hz, AS, {} m/s from {}° to {}° and β's from {}° to {}°: the tyre lags its force behind the slip, while the slip's lag behind γ comes from yaw and lateral inertia. The steady-turn k still cuts the ideal error to {} of it (table under Tyre lag).", fixed(lag[1.min(lag.len() - 1)].relaxation_m, 1), fixed(last.relaxation_m, 1), fixed(first.speed_mps, 0), fixed(first.figure("alpha_lag_deg"), 1), fixed(last.figure("alpha_lag_deg"), 1), fixed(first.figure("beta_lag_deg"), 1), fixed(last.figure("beta_lag_deg"), 1), fixed(pct(&last.out_of_sample) / last.in_sample.ideal_final_error_m, 3));
+    }
     let lanes: Vec<&TransientRun> = runs
         .iter()
         .filter(|r| r.manoeuvre == "lane change")
@@ -1022,7 +1164,7 @@ fn write_report(
             )
         })
         .collect();
-    let _ = writeln!(md, "- **Double lane change**: the percentage model with the steady-turn k cuts the ideal error to {}–{} of it (largest |a_y| {} m/s²). The pure-pursuit follower stays inside the cones except {} (it cuts the offset lane's corners: a cone hit, an invalid run in ISO 3888-1 terms; smallest clearance {} m).", fixed(range(&lanes.iter().map(|r| pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()).0, 3), fixed(range(&lanes.iter().map(|r| pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()).1, 3), fixed(ahi, 2), if hits.is_empty() { "nowhere".to_string() } else { hits.join(", ") }, fixed(clo, 3));
+    let _ = writeln!(md, "- **Double lane change**: the percentage model with the steady-turn k cuts the ideal error to {}–{} of it (largest |a_y| {} m/s²). {}", fixed(range(&lanes.iter().map(|r| pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()).0, 3), fixed(range(&lanes.iter().map(|r| pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()).1, 3), fixed(ahi, 2), if hits.is_empty() { format!("The pure-pursuit follower stays inside the cones (smallest clearance {} m).", fixed(clo, 3)) } else { format!("The pure-pursuit follower stays inside the cones except {} (it cuts the offset lane's corners: a cone hit, an invalid run in ISO 3888-1 terms).", hits.join(", ")) });
     let car_sw: Vec<&Swing> = sw.iter().filter(|s| s.vehicle == "reference car").collect();
     if let (Some(lo), Some(hi)) = (
         car_sw
@@ -1034,12 +1176,14 @@ fn write_report(
             .map(|s| s.alpha_deg.abs().max(s.beta_deg.abs()))
             .reduce(f64::max),
     ) {
+        let rates: Vec<f64> = car_sw.iter().map(|s| s.rate_degps).collect();
+        let vs: Vec<f64> = car_sw.iter().map(|s| s.speed_mps).collect();
         let (elo, ehi) = range(&car_sw.iter().map(|s| s.expected_deg).collect::<Vec<_>>());
-        let _ = writeln!(md, "- **RS articulation at walking pace: the slip is not atan(l₁ γ̇ / V).** Swinging at 5–20 deg/s at 0.5–2 m/s, the measured |α|, |β| stay within {}–{}° while atan(l₁|γ̇|/V) is {}–{}°: the frames follow eq. (4)'s γ̇ term (the rear frame yaws by −l₁γ̇/(l₁ cos γ + l₂)), which needs no lateral sliding of either axle; what slip there is grows with V γ̇ (the lateral acceleration of the swing), not with γ̇/V. atan(l₁ γ̇/V) is the slip of a front axle that slides sideways at l₁ γ̇ while the rear frame holds its heading — the *apparent* slip α − β that a model without the γ̇ term would need to close the path, not a tyre slip angle (table below).", fixed(lo, 4), fixed(hi, 4), fixed(elo, 1), fixed(ehi, 1));
+        let _ = writeln!(md, "- **RS articulation at walking pace: the slip is not atan(l₁ γ̇ / V).** Swinging at {} at {}, the measured |α|, |β| stay within {} while atan(l₁|γ̇|/V) is {}: the frames follow eq. (4)'s γ̇ term (the rear frame yaws by −l₁γ̇/(l₁ cos γ + l₂)), which needs no lateral sliding of either axle; what slip there is grows with V γ̇ (the lateral acceleration of the swing), not with γ̇/V. atan(l₁ γ̇/V) is the slip of a front axle that slides sideways at l₁ γ̇ while the rear frame holds its heading — the *apparent* slip α − β that a model without the γ̇ term would need to close the path, not a tyre slip angle (table below).", span(range(&rates).0, range(&rates).1, 0, " deg/s"), span(range(&vs).0, range(&vs).1, 1, " m/s"), span(lo, hi, 4, "°"), span(elo, ehi, 1, "°"));
     }
     let _ = writeln!(md, "- **Why kinematic_replay.md's percentage model has {} m against ideal's {} m on `transient_ackermann`: k is fitted where the run is fastest.** That report fits k over t ≥ 16 s, where the car holds γ = 2° at 9 m/s; k grows as V²/(L + K V²), so that k (k_α = {}, a steady 2° turn at 9 m/s gives {}) is {} × the k of the 8° turn at 5 m/s ({}; bicycle model: {} ×) that covers {} % of the distance. Over-predicting the slip by a factor {} there, the model's error is about ({} − 1) × the slip effect, roughly twice what ignoring slip costs. With the 5 m/s steady-turn k the same trace gives {} m, and k fitted over the whole run {} m (k_α = {}). Not phase lag: with the k of a steady state at its own speed a fixed k cuts the ideal error {}-fold on this run.",
         fixed(ex.committed.0, 2), fixed(ex.ideal_m, 2), fixed(ex.committed.1 .0, 4), fixed(ex.steady_9.0, 4), fixed(ex.committed.1 .0 / ex.steady_5.1 .0, 2), fixed(ex.steady_5.1 .0, 4), fixed(ex.bicycle_ratio, 2), fixed(100.0 * ex.share_at_5, 0), fixed(ex.committed.1 .0 / ex.steady_5.1 .0, 1), fixed(ex.committed.1 .0 / ex.steady_5.1 .0, 1), fixed(ex.steady_5.0, 3), fixed(ex.whole_run.0, 3), fixed(ex.whole_run.1 .0, 4), fixed(ex.ideal_m / ex.steady_5.0, 0));
-    let _ = writeln!(md, "\n**What a reviewer would ask next.** Are the lags robust to tyre relaxation length and to a non-linear tyre near the limit (this car has none and stays linear; a loader's 1–2 m relaxation length should lag more)? Does a k scheduled on speed, or a cornering compliance driven by measured yaw rate, keep its out-of-sample gain through a transient (the steady-turn k here is already per speed)? How does an estimator with a slip random walk (`src/estimate/`) track the 20–90° lags? Double lane change at the standard's 80 km/h, where the car saturates, is not run.\n");
+    let _ = writeln!(md, "\n**What a reviewer would ask next.** Do the lags and the steady-turn k's out-of-sample gain survive a non-linear tyre near the limit (this car stays in its linear range; the lane change at the standard's 80 km/h, where it saturates, is not run) and a loader's 1–2 m relaxation length? Does a k scheduled on speed, or a cornering compliance driven by measured yaw rate, keep its out-of-sample gain through a transient (the steady-turn k here is already per speed)? How does an estimator with a slip random walk (`src/estimate/`) track slip that lags γ by tens of degrees? Does a steady-turn k calibrated at one speed survive a speed profile, which is what broke `transient_ackermann`?\n");
 
     let _ = writeln!(md, "## Dead-reckoning error along each manoeuvre\n");
     md.push_str(&md_table(&header, &rows));
@@ -1051,6 +1195,38 @@ fn write_report(
     let _ = writeln!(md, "## Sine steer (ISO 7401)\n");
     let _ = writeln!(md, "First harmonic of γ, α, β over the last two periods; lag positive when the slip follows γ.\n");
     md.push_str(&md_table(&sine_h, &sine_rows));
+    let _ = writeln!(md, "\n### Tyre lag\n");
+    let _ = writeln!(md, "The reference car's tyres have no relaxation length, so the lags above come from the vehicle's yaw and lateral inertia alone. The same 1 Hz sine for AS at {QUICK_SPEED_MPS} m/s with a relaxation length σ (the lateral force lags the slip by σ/V):\n");
+    let lag_h = [
+        "σ (m)",
+        "σ/V (s)",
+        "α/γ amplitude",
+        "α lag (deg)",
+        "β/γ amplitude",
+        "β lag (deg)",
+        "ideal (m)",
+        "percentage, steady-turn k (m)",
+        "percentage, own k (m)",
+    ];
+    let lag_rows: Vec<Vec<String>> = lag
+        .iter()
+        .map(|r| {
+            vec![
+                fixed(r.relaxation_m, 1),
+                fixed(r.relaxation_m / r.speed_mps, 3),
+                fixed(r.figure("k_alpha_dynamic"), 4),
+                fixed(r.figure("alpha_lag_deg"), 1),
+                fixed(r.figure("k_beta_dynamic"), 4),
+                fixed(r.figure("beta_lag_deg"), 1),
+                fixed(r.in_sample.ideal_final_error_m, 3),
+                fixed(pct(&r.out_of_sample), 3),
+                fixed(pct(&r.in_sample), 3),
+            ]
+        })
+        .collect();
+    md.push_str(&md_table(&lag_h, &lag_rows));
+    rep.files
+        .push(("relaxation.csv".into(), csv_text(&lag_h, &lag_rows)));
     let _ = writeln!(md, "\n## Double lane change (ISO 3888-1)\n");
     let _ = writeln!(md, "Over sections 1–5; deviation of the rear-axle midpoint from the centre line, clearance to the cone lines of lanes 1, 3, 5.\n");
     md.push_str(&md_table(&lane_h, &lane_rows));
