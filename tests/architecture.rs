@@ -97,6 +97,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "pipeline",
             "report",
             "scenario",
+            "trace",
         ],
     ),
     (

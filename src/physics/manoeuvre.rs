@@ -185,7 +185,7 @@ mod tests {
         assert_eq!(p.len(), 3);
         assert_eq!(p[1], (1.0, 0.0));
         assert!((p[2].0 - 1.15).abs() < 1e-12 && (p[2].1 - 6f64.to_radians()).abs() < 1e-15);
-        assert_eq!(super::super::driver::interpolate(&p, 9.0), p[2].1);
+        assert_eq!(crate::physics::driver::interpolate(&p, 9.0), p[2].1);
     }
 
     /// The sampled sine is within its stated chord error 9.5e-4 A of
@@ -199,10 +199,10 @@ mod tests {
         for i in 0..=4000 {
             let t = 2.0 + i as f64 * 0.0005;
             let exact = a * (std::f64::consts::TAU * f * (t - 2.0)).sin();
-            worst = worst.max((super::super::driver::interpolate(&p, t) - exact).abs());
+            worst = worst.max((crate::physics::driver::interpolate(&p, t) - exact).abs());
         }
         assert!(worst <= 9.6e-4 * a, "{worst}");
-        assert!(super::super::driver::interpolate(&p, 10.0).abs() < 1e-15);
+        assert!(crate::physics::driver::interpolate(&p, 10.0).abs() < 1e-15);
     }
 
     /// Swings between ±A at the stated rate: every segment after the first
