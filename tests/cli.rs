@@ -29,14 +29,19 @@ fn every_scenario_checks() {
 /// ten times what each measures. The replay integrates eq. (1)/(3)/(5) by RK4
 /// from the trace's samples (every 10–20 ms, inputs linear in between); what
 /// it misses is that sampling and integration error, largest where α and β
-/// change fastest (the RS hinge's oscillation, the patch transitions).
-const REPLAY_BOUNDS: [(&str, f64, f64); 5] = [
+/// change fastest (the RS hinge's oscillation, the patch transitions, the
+/// step steer's 40 deg/s ramp, 0.16 s long, seen at 10 ms samples).
+const REPLAY_BOUNDS: [(&str, f64, f64); 9] = [
     // (scenario, measured final error / distance, bound)
+    ("articulation_swing_loader", 1.55e-6, 8e-6),
+    ("lane_change_ackermann", 1.65e-7, 1e-6),
     ("mine_turn", 1.23e-5, 5e-5),
     ("paper_turn_ackermann", 3.6e-7, 2e-6),
     ("paper_turn_articulated", 4.04e-5, 1.5e-4),
     ("paper_turn_explicit", 2.3e-7, 2e-6),
     ("patch_crossing", 7.7e-6, 4e-5),
+    ("sine_steer_explicit", 4.22e-7, 2e-6),
+    ("step_steer_ackermann", 6.10e-5, 3e-4),
 ];
 
 /// PER measured (1 − R_measured/R_ideal, R_measured = mean V / mean θ̇)
