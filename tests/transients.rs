@@ -145,3 +145,55 @@ fn loader_swing_follows_the_no_slip_kinematics() {
     eprintln!("slip {slip} rad vs atan(l1 rate / V) {expected} rad");
     assert!(slip < 0.05 * expected, "{slip} vs {expected}");
 }
+
+/// A manoeuvre's bad number exits 2 with one `FILE:LINE:COL: message`
+/// naming the field and its valid range, as every scenario field does.
+#[test]
+fn bad_manoeuvre_fields_name_the_field_and_its_range() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let dir = tempfile::tempdir().unwrap();
+    for (file, from, to, message) in [
+        (
+            "sine_steer_explicit.ron",
+            "frequency_hz: 1.0",
+            "frequency_hz: 50.0",
+            "driver.steering.frequency_hz = 50 is outside its valid range [0.01, 10] Hz",
+        ),
+        (
+            "step_steer_ackermann.ron",
+            "amplitude_deg: 6.56",
+            "amplitude_deg: 60.0",
+            "driver.steering.amplitude_deg = 60 deg is beyond the steering lock: valid range [-45, 45] deg",
+        ),
+        (
+            "lane_change_ackermann.ron",
+            "vehicle_width_m: 1.7",
+            "vehicle_width_m: 0.0",
+            "driver.steering.vehicle_width_m = 0 is outside its valid range [0.1, 10] m",
+        ),
+        (
+            "articulation_swing_loader.ron",
+            "rate_degps: 12.0, start_s: 1.0",
+            "rate_degps: 12.0, start_s: 99.0",
+            "driver.steering.start_s = 99 is outside its valid range [0, 9.5] s (0 to duration_s)",
+        ),
+    ] {
+        let text = std::fs::read_to_string(root.join(file)).unwrap();
+        assert!(text.contains(from), "{file}: {from}");
+        let path = dir.path().join(file);
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        let out = assert_cmd::Command::cargo_bin("cosim")
+            .unwrap()
+            .arg("check")
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{file}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        let line = text.lines().position(|l| l.contains(from)).unwrap() + 1;
+        assert!(
+            err.contains(&format!("{}:{line}:", path.display())) && err.contains(message),
+            "{file}: {err}"
+        );
+    }
+}
