@@ -15,6 +15,7 @@
 //! memory.
 
 pub mod models;
+pub mod sensitivity;
 pub mod steady;
 pub mod summary;
 
