@@ -12,6 +12,7 @@ pub mod ranking;
 pub mod replay;
 pub mod slip;
 pub mod theory;
+pub mod uncertainty;
 pub mod vehicles;
 
 use std::fmt::Write as _;
@@ -150,12 +151,13 @@ pub fn mean_cv(values: &[f64]) -> (f64, f64) {
 }
 
 /// The reports, in the order they are made, by file stem.
-pub const REPORTS: [&str; 6] = [
+pub const REPORTS: [&str; 7] = [
     "paper",
     "physics_vs_theory",
     "kinematic_replay",
     "slip_percentage",
     "geometry_ranking",
+    "uncertainty",
     "lhd_slip",
 ];
 
@@ -180,6 +182,7 @@ pub fn validate_watched(
             "kinematic_replay" => replay::report(scenarios_dir, size)?,
             "slip_percentage" => slip::report(scenarios_dir, size)?,
             "lhd_slip" => lhd::report(scenarios_dir, size)?,
+            "uncertainty" => uncertainty::report(size)?,
             _ => ranking::report(scenarios_dir, size)?,
         };
         out.push(report.write(dir)?);
