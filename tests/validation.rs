@@ -36,6 +36,7 @@ fn committed_reports_match_the_code() {
         "kinematic_replay",
         "slip_percentage",
         "geometry_ranking",
+        "uncertainty",
         "lhd_slip",
     ] {
         let committed = read_keys(&root.join("validation").join(report).join("keys.csv")).unwrap();
@@ -107,4 +108,34 @@ fn headline_ranking_margin_is_recomputed() {
     assert!(!over.es_beats_as() && under.es_beats_as());
     let (total, _, slip) = under.split();
     assert!((0.2..0.5).contains(&(slip / total)), "{slip} of {total}");
+}
+
+/// The headline of slip_percentage.md recomputed at reduced size through
+/// the library: on the linear car, leave one speed out, the mean |PER
+/// error| of one fixed pair of percentages over that of the cornering
+/// compliance with its self-consistent a_y. The full grid (6 speeds × 8
+/// radii, 42 turns) gives the committed key; this grid of 4 speeds × 3
+/// radii (12 turns) is a different sample of the same computation, so the
+/// ratio differs: measured 219.9 against the committed 196.1 (+12 %); the
+/// `--quick` grid (3 × 3, 8 turns) gives 301 (+54 %: a ratio of two small
+/// errors that moves with the speeds left out). Bound ±30 %, 2.5× the
+/// measured difference; the claim it guards is the order of magnitude
+/// (ratio > 10), far outside the bound.
+#[test]
+fn headline_predictor_ratio_is_recomputed() {
+    use cosim::validate::predictors::headline_ratio;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let committed = read_keys(&root.join("validation/slip_percentage/keys.csv")).unwrap();
+    let key = "oos_linear_loso_fixed_over_compliance";
+    let expected = committed
+        .iter()
+        .find(|(n, _)| n == key)
+        .unwrap_or_else(|| panic!("{key} is not in the committed keys.csv; run `cosim validate`"))
+        .1;
+    let ratio = headline_ratio(&[2.0, 4.0, 8.0, 12.0], &[10.0, 30.0, 80.0]).unwrap();
+    assert!(
+        (ratio / expected - 1.0).abs() <= 0.3,
+        "reduced-size ratio {ratio} against the committed {expected}: slip_percentage.md is stale"
+    );
+    assert!(ratio > 10.0 && expected > 10.0, "{ratio}, {expected}");
 }

@@ -8,6 +8,7 @@
 pub mod lhd;
 pub mod paper;
 pub mod physics;
+pub mod predictors;
 pub mod ranking;
 pub mod replay;
 pub mod slip;

@@ -33,7 +33,7 @@ fn fiala() -> (String, String) {
 
 /// Magic Formula with slope `c` at zero slip at nominal load `fz` (C = 1.3,
 /// E = −0.5): the same B·C·D as the legacy B = c/(1.3 fz) at μ = 1.
-fn magic(c: f64, fz: f64) -> String {
+pub(super) fn magic(c: f64, fz: f64) -> String {
     format!(
         "MagicFormula(cornering_stiffness_n_per_rad: {c:?}, nominal_load_n: {fz:?}, c: 1.3, e: -0.5)"
     )
@@ -531,16 +531,11 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         all_ka.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
     let _ = writeln!(md, "- **Magnitude.** Over this sweep kα runs from {:.1} % to {:.1} %; the paper's LHD pair (kα = 66.19 % > kβ = 16.62 %, Scheding et al. 1999) describes an oversteering loader, while this understeering car has kβ > kα throughout; the LHD pair predicts PER with a mean error of {:.3} against a largest measured |PER| of {:.3}. Percentages measured on one vehicle do not transfer to another.", 100.0 * ka_lo, 100.0 * ka_hi, mean_lhd, per_scale);
-    let _ = writeln!(md, "- **Prediction of PER across the sweep ({} runs).** One fixed pair of percentages (kα = {:.5}, kβ = {:.5}, least squares over the sweep): mean |error| {:.2e}, max {:.2e}. Cornering compliance α = D_r·a_y, β = D_f·a_y (D_r = {:.3e}, D_f = {:.3e} rad per m/s², fitted once): mean |error| {:.2e}, max {:.2e}.", res.len(), ka_fix, kb_fix, mean_pct, max(&err_pct), d_r, d_f, mean_comp, max(&err_comp));
-    let linear_idx: Vec<usize> = cases
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| c.group.starts_with('A') || c.group.starts_with('B'))
-        .map(|(i, _)| i)
-        .collect();
-    let sub = |v: &[f64]| linear_idx.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-    let (lp, lc) = (sub(&err_pct), sub(&err_comp));
-    let _ = writeln!(md, "- **Over speed and radius alone (sweeps A and B, linear tyres, {} runs):** fixed percentages mean |error| {:.2e} (max {:.2e}); compliance {:.2e} (max {:.2e}). The compliance model carries across speed; the percentages do not.", linear_idx.len(), mean_cv(&lp).0, max(&lp), mean_cv(&lc).0, max(&lc));
+    let _ = writeln!(md, "- **In sample, over the sweeps A–G ({} runs; both predictors fitted and scored on the same runs, as this report did before):** one fixed pair of percentages (kα = {:.5}, kβ = {:.5}) mean |PER error| {:.2e}, max {:.2e}; cornering compliance α = D_r·a_y, β = D_f·a_y (D_r = {:.3e}, D_f = {:.3e} rad per m/s²) at the measured a_y {:.2e}, max {:.2e}.", res.len(), ka_fix, kb_fix, mean_pct, max(&err_pct), d_r, d_f, mean_comp, max(&err_comp));
+    let predictors = super::predictors::section(size, &mut rep)?;
+    for f in &predictors.findings {
+        let _ = writeln!(md, "- {f}");
+    }
     let lhd_rows = lhd(scenarios_dir, size, false)?;
     let lhd_before = lhd(scenarios_dir, size, true)?;
     if let Some((_, s)) = lhd_rows.iter().find(|(v, _)| *v == 4.0) {
@@ -590,10 +585,12 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         range_pct(&before_k),
         range_pct(&before_kb),
     );
-    let _ = writeln!(md, "\n**When to rely on the paper's model.** Slip is a fixed percentage of the steering angle only at one speed, one load and CG, one set of tyres, and lateral accelerations well inside the friction limit. Then k does not depend on the radius, and eq. (7)–(9) with one (kα, kβ) predict the PER. Across speeds k scales as V²/(L + K V²); near the friction limit it grows; a k measured in one regime must not be carried to another. Slip proportional to lateral acceleration (a cornering compliance, the linear bicycle model's own law) holds across speed and radius, and is the better model to carry.\n");
+    let _ = writeln!(md, "\n**When to rely on the paper's model.** Slip is a fixed percentage of the steering angle only at one speed, one load and CG, one set of tyres, and lateral accelerations well inside the friction limit. Then k does not depend on the radius, and eq. (7)–(9) with one (kα, kβ) predict the PER. Across speeds k scales as V²/(L + K V²); near the friction limit it grows; a k measured in one regime must not be carried to another. Slip proportional to lateral acceleration (a cornering compliance, the linear bicycle model's own law) holds across speed and radius, and is the better model to carry to a speed it was not fitted at: out of sample it beats one fixed pair of percentages by an order of magnitude or more on mean error on every car here, and percentages fitted per speed band by 1.6× or more (the scores are below).\n");
     let _ = writeln!(md, "## Spread of k by sweep\n");
     md.push_str(&md_table(&group_header, &group_rows));
-    let _ = writeln!(md, "\n![k](slip_percentage/k.svg)\n\n## Every run\n");
+    let _ = writeln!(md, "\n![k](slip_percentage/k.svg)\n");
+    md.push_str(&predictors.body);
+    let _ = writeln!(md, "## Every run of the sweeps A–G\n");
     md.push_str(&md_table(&header, &rows));
     let lhd_header = [
         "V (m/s)",
