@@ -187,8 +187,8 @@ mod tests {
         d.indices(&y, 200, 0.9, 11)
     }
 
-    /// The Ishigami function (Ishigami & Homma 1990), Y = sin X₁ + a sin² X₂
-    /// + b X₃⁴ sin X₁ with X_i ~ U(−π, π), a = 7, b = 0.1: the standard
+    /// The Ishigami function (Ishigami & Homma 1990),
+    /// Y = sin X₁ + a sin² X₂ + b X₃⁴ sin X₁ with X_i ~ U(−π, π), a = 7, b = 0.1: the standard
     /// test of Sobol' estimators because its indices are known in closed
     /// form (Saltelli et al. 2008, *Global Sensitivity Analysis*, §4.7):
     /// V = a²/8 + bπ⁴/5 + b²π⁸/18 + 1/2, V₁ = (1 + bπ⁴/5)²/2, V₂ = a²/8,
@@ -250,8 +250,8 @@ mod tests {
         let f = |x: &[f64]| x.iter().zip(&c).map(|(x, c)| x * c).sum::<f64>();
         let s = indices_of(f, 4, 8192, 0.0, 1.0);
         let sum: f64 = c.iter().map(|c| c * c).sum();
-        for i in 0..4 {
-            let exact = c[i] * c[i] / sum;
+        for (i, ci) in c.iter().enumerate() {
+            let exact = ci * ci / sum;
             assert!((s.first[i] - exact).abs() < 0.04, "S_{i} = {}", s.first[i]);
             assert!((s.total[i] - exact).abs() < 0.04, "S_T{i} = {}", s.total[i]);
         }
@@ -269,9 +269,9 @@ mod tests {
         for i in 0..4 {
             for j in 0..3 {
                 let row = &p[(2 + i) * 3 + j];
-                for c in 0..4 {
+                for (c, &got) in row.iter().enumerate() {
                     let want = if c == i { small.b[j][c] } else { small.a[j][c] };
-                    assert_eq!(row[c], want);
+                    assert_eq!(got, want);
                 }
             }
         }

@@ -280,6 +280,8 @@ pub struct Score {
     /// |PER predicted − PER measured| per predictor ([`NAMES`] order), per
     /// test turn; a predictor that could not be computed is left out.
     pub errors: [Vec<f64>; 4],
+    /// The test turn of each predictor's largest error.
+    pub worst: [Option<Turn>; 4],
 }
 
 impl Score {
@@ -304,6 +306,7 @@ impl Score {
 /// `split`; `radii` are the grid's radii, sorted.
 pub fn score(turns: &[Turn], radii: &[f64], split: Split, wheelbase_m: f64, cg_m: f64) -> Score {
     let mut errors: [Vec<f64>; 4] = Default::default();
+    let mut worst: [Option<Turn>; 4] = [None; 4];
     let mut tested = 0;
     for (fit, test) in split.folds(turns, radii) {
         let fit: Vec<&Turn> = fit.iter().map(|&i| &turns[i]).collect();
@@ -313,7 +316,11 @@ pub fn score(turns: &[Turn], radii: &[f64], split: Split, wheelbase_m: f64, cg_m
             for (w, e) in errors.iter_mut().enumerate() {
                 let p = model.per(w, &turns[i]);
                 if p.is_finite() {
-                    e.push((p - turns[i].per).abs());
+                    let err = (p - turns[i].per).abs();
+                    if e.iter().all(|&x| x < err) {
+                        worst[w] = Some(turns[i]);
+                    }
+                    e.push(err);
                 }
             }
         }
@@ -322,6 +329,7 @@ pub fn score(turns: &[Turn], radii: &[f64], split: Split, wheelbase_m: f64, cg_m
         split,
         tested,
         errors,
+        worst,
     }
 }
 
@@ -494,6 +502,8 @@ pub struct Section {
     pub findings: Vec<String>,
     /// Markdown body.
     pub body: String,
+    /// One clause on the compliance's out-of-sample lead, for the report's conclusion.
+    pub summary: String,
 }
 
 fn range(v: impl Iterator<Item = f64> + Clone) -> (f64, f64) {
@@ -640,8 +650,13 @@ pub fn section(size: Size, rep: &mut Report) -> Result<Section> {
     let lin_lo = get("linear", Split::LeaveOneSpeedOut);
     let lin_ar = get("linear", Split::AlternateRadii);
     let n_lin = all[0].len();
+    let (ar_lo, ar_hi) = range(
+        SETS.iter()
+            .map(|c| get(c.key, Split::AlternateRadii))
+            .map(|s| s.mean(1) / s.mean(2)),
+    );
     findings.push(format!(
-        "**Out of sample, on the linear car** ({n_lin} turns, V = {}–{} m/s, R = {}–{} m; fitted on the other speeds, scored on the one left out, pooled): fixed k mean |PER error| {} (max {}), k per speed band {} ({}), cornering compliance with its own self-consistent a_y {} ({}): compliance **{:.0}× better than fixed k** and {:.0}× better than the banded k on mean error. In sample the same fixed k scores {} and the compliance {} ({:.0}×). On alternate radii (every speed in the fit set) the banded k, fitted at the test speed itself, ties the compliance ({} against {}): at one speed slip *is* a fixed percentage; only across speeds does it fail.",
+        "**Out of sample, on the linear car** ({n_lin} turns, V = {}–{} m/s, R = {}–{} m; fitted on the other speeds, scored on the one left out, pooled): fixed k mean |PER error| {} (max {}), k per speed band {} ({}), cornering compliance with its own self-consistent a_y {} ({}): compliance **{:.0}× better than fixed k** and {:.0}× better than the banded k on mean error. In sample the same fixed k scores {} and the compliance {} ({:.0}×). On alternate radii (every speed in the fit set) the banded k, fitted at the test speed itself, comes to {} against the compliance's {} (banded / compliance {ar_lo:.2}–{ar_hi:.2} over the five cars): at a speed it was fitted at, slip is nearly a fixed percentage; carried to another speed it is not.",
         speeds[0], speeds[speeds.len() - 1], radii[0], radii[radii.len() - 1],
         sci(lin_lo.mean(0)), sci(lin_lo.max(0)), sci(lin_lo.mean(1)), sci(lin_lo.max(1)), sci(lin_lo.mean(2)), sci(lin_lo.max(2)),
         lin_lo.mean(0) / lin_lo.mean(2), lin_lo.mean(1) / lin_lo.mean(2),
@@ -660,7 +675,7 @@ pub fn section(size: Size, rep: &mut Report) -> Result<Section> {
         })
         .collect();
     // Why the compliance trails on saturating tyres: slip per unit a_y
-    // grows toward the limit.
+    // grows toward the limit, so one D is too large at low a_y.
     let fiala = &all[1];
     let lo = fiala
         .iter()
@@ -668,18 +683,20 @@ pub fn section(size: Size, rep: &mut Report) -> Result<Section> {
     let hi = fiala
         .iter()
         .max_by(|a, b| a.lat_accel_mps2.total_cmp(&b.lat_accel_mps2));
-    let growth = match (lo, hi) {
-        (Some(lo), Some(hi)) => format!(
-            "on the Fiala car α/a_y grows by {:.0} % from a_y = {} g to {} g (V = {} m/s, R = {} m)",
+    let fs = get("fiala", Split::LeaveOneSpeedOut);
+    let growth = match (lo, hi, fs.worst[2]) {
+        (Some(lo), Some(hi), Some(w)) => format!(
+            "its largest error on the Fiala car is at V = {} m/s, R = {} m (a_y = {} g, |PER| = {}): α/a_y grows by {:.0} % from a_y = {} g to {} g as the stiffness falls with slip and load transfer, so one D fitted across that range is too large at small a_y, where a small γ makes the PER most sensitive to slip",
+            w.speed_mps,
+            w.radius_m,
+            fixed(w.lat_accel_mps2 / 9.81, 2),
+            fixed(w.per.abs(), 3),
             100.0 * ((hi.alpha_rad / hi.lat_accel_mps2) / (lo.alpha_rad / lo.lat_accel_mps2) - 1.0),
             fixed(lo.lat_accel_mps2 / 9.81, 3),
             fixed(hi.lat_accel_mps2 / 9.81, 2),
-            hi.speed_mps,
-            hi.radius_m
         ),
         _ => String::new(),
     };
-    let fs = get("fiala", Split::LeaveOneSpeedOut);
     let (blo, bhi) = range(
         SETS.iter()
             .filter(|c| c.tyre != "linear")
@@ -687,12 +704,20 @@ pub fn section(size: Size, rep: &mut Report) -> Result<Section> {
             .map(|s| s.mean(1) / s.mean(2)),
     );
     findings.push(format!(
-        "**Across tyres, load transfer, μ and balance** (leave one speed out, mean / max |PER error|): {}. On saturating tyres the compliance keeps a lead of {blo:.1}–{bhi:.1}× over the banded k and its largest errors are the fastest, tightest turns: one D cannot follow a stiffness that falls with slip and load transfer ({growth}). Its self-consistent a_y does not cost accuracy: on the Fiala car it scores {} against {} fed the measured a_y.",
+        "**Across tyres, load transfer, μ and balance** (leave one speed out, mean / max |PER error|): {}. On saturating tyres the compliance's lead over the banded k shrinks to {blo:.1}–{bhi:.1}× on mean error; {growth}. Its self-consistent a_y does not cost accuracy: on the Fiala car it scores {} against {} fed the measured a_y.",
         others.join("; "),
         sci(fs.mean(2)),
         sci(fs.mean(3)),
     ));
-
+    let loso = |w: usize| {
+        range(
+            SETS.iter()
+                .map(|c| get(c.key, Split::LeaveOneSpeedOut))
+                .map(move |s| s.mean(w) / s.mean(2)),
+        )
+    };
+    let (flo, fhi) = loso(0);
+    let (bl, bh) = loso(1);
     let mut body = String::new();
     let _ = writeln!(body, "## Out-of-sample prediction of the PER\n");
     let _ = writeln!(body, "Each car drives a grid of steady turns: rear-axle speed V ∈ {{{}}} m/s × rear-axle radius R ∈ {{{}}} m at the ideal γ, those with V²/R ≤ {MAX_GRIP_SHARE} μg ({GRID_DURATION_S} s each at dt = {GRID_DT_S} s, means over the second half). Three predictors are given only V and γ (`validate::predictors`): **fixed k** (one least-squares pair, the paper's model), **k per speed band** (least squares within each speed of the fit set, linear in V between bands and beyond them — the paper's model at its best across speed), and the **cornering compliance** α = D_r a_y, β = D_f a_y (Gillespie's linear axle slip) driven by the a_y it predicts itself: the fixed point a_y = V² R_cg/R², with R from eq. (1) at α(a_y), β(a_y) and R_cg = √(R² − 2bR sin α + b²) the CG's radius. The compliance fed the test turn's *measured* a_y is a reference, not a predictor. Splits: **in sample** (fit and score on every turn, as before), **alternate radii** (fit on R = {}, score the others: interpolation in radius), **leave one speed out** (fit on the other speeds, score the one left out, pooled over the speeds; the end speeds are extrapolations). Cells: mean / max |PER predicted − PER measured| over the test turns.\n",
@@ -705,7 +730,12 @@ pub fn section(size: Size, rep: &mut Report) -> Result<Section> {
         body,
         "\nData: `slip_percentage/predictors.csv`, every turn in `slip_percentage/grid.csv`.\n"
     );
-    Ok(Section { findings, body })
+    let summary = format!("out of sample (leave one speed out) it beats one fixed pair of percentages by {flo:.1}–{fhi:.0}× on mean error over the five cars here, and percentages fitted per speed band by {bl:.1}–{bh:.0}× (the scores are below)");
+    Ok(Section {
+        findings,
+        body,
+        summary,
+    })
 }
 
 fn split_key(s: Split) -> &'static str {
