@@ -139,7 +139,7 @@ pub fn mc_rows(size: Size) -> usize {
 /// of fewer rows is a prefix), each run as AS and ES at both operating
 /// points.
 pub fn sobol_rows(size: Size) -> usize {
-    size.pick(128, 4)
+    size.pick(256, 4)
 }
 
 const SEED: u64 = 2007;
@@ -526,12 +526,23 @@ pub fn report(size: Size) -> Result<Report> {
         )
     };
     let (lo, hi, inter) = additivity(false);
+    let half_width = indices
+        .iter()
+        .filter(|x| x.2 != "es_margin")
+        .flat_map(|x| {
+            let s = &x.3;
+            s.first_interval
+                .iter()
+                .chain(&s.total_interval)
+                .map(|(a, b)| (b - a) / 2.0)
+        })
+        .fold(0.0, f64::max);
     let (mlo, mhi, minter) = additivity(true);
     let extreme = mc
         .iter()
         .max_by(|a, b| a[1].margin().total_cmp(&b[1].margin()))
         .map(|x| x[1]);
-    let _ = writeln!(md, "- **k and PER are nearly additive in the inputs:** Σ S_i = {}–{} (1 for an additive model; the estimator's own error is about ± 0.1 at N = {n}, see the intervals in `uncertainty/indices.csv`) and S_Ti − S_i ≤ {}. **The relative margin is not:** Σ S_i = {}–{}, S_Ti − S_i up to {}. Its spread comes from near-neutral cars (CG toward the rear axle, stiff front and soft rear tyres), where both PERs pass near zero and 1 − |PER_ES|/|PER_AS| is ill-conditioned{}. The absolute lead |PER_AS| − |PER_ES| is well conditioned and additive; judge ES's advantage by it, or by the error per 100 m, near neutral.", fixed(lo, 2), fixed(hi, 2), fixed(inter, 2), fixed(mlo, 2), fixed(mhi, 2), fixed(minter, 2), extreme.map_or(String::new(), |e| format!(" (the largest margin of the sample at {}, {} %, has PER AS {} against ES {})", op_label(POINTS[1]), fixed(100.0 * e.margin(), 1), fixed(e.per_as, 4), fixed(e.per_es, 4))));
+    let _ = writeln!(md, "- **k and PER are nearly additive in the inputs:** Σ S_i = {}–{} (1 for an additive model; the 90 % bootstrap intervals of these indices are at most ± {} at N = {n}, `uncertainty/indices.csv`) and S_Ti − S_i ≤ {}. **The relative margin is not:** Σ S_i = {}–{}, S_Ti − S_i up to {}. Its spread comes from near-neutral cars (CG toward the rear axle, stiff front and soft rear tyres), where both PERs pass near zero and 1 − |PER_ES|/|PER_AS| is ill-conditioned{}. The absolute lead |PER_AS| − |PER_ES| is well conditioned and additive; judge ES's advantage by it, or by the error per 100 m, near neutral.", fixed(lo, 2), fixed(hi, 2), fixed(half_width, 2), fixed(inter, 2), fixed(mlo, 2), fixed(mhi, 2), fixed(minter, 2), extreme.map_or(String::new(), |e| format!(" (the largest margin of the sample at {}, {} %, has PER AS {} against ES {})", op_label(POINTS[1]), fixed(100.0 * e.margin(), 1), fixed(e.per_as, 4), fixed(e.per_es, 4))));
     let _ = writeln!(md, "\n**What a reviewer would ask next.** (1) Correlated inputs: payload moves mass and CG together and tyre stiffness follows pressure on both axles; Sobol' indices assume independence, and a correlated design (Kucherenko et al. 2012) would change the shares. (2) Distributions from data: measured spreads of C_α for one tyre line, of payload for one fleet. (3) Convergence: indices from a quasi-random (Sobol' sequence) design at 2–4× N, to show their bootstrap intervals shrink as 1/√N. (4) The loader: the same analysis for the articulated LHD with bucket load, where the balance itself (and with it the sign of ES's margin, `geometry_ranking.md`) is uncertain. (5) Transient manoeuvres and closed-loop path following, where k is not one number.\n");
     let _ = writeln!(md, "## 90 % intervals (Monte Carlo, N = {n_mc})\n");
     md.push_str(&md_table(&interval_header, &interval_rows));
