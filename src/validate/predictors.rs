@@ -840,4 +840,48 @@ mod tests {
         assert!(close(f.band_k(1.0), (0.0, 0.0)));
         assert!(close(f.band_k(10.0), (0.6, 1.2)));
     }
+
+    /// The splits are partitions: leave one speed out tests every turn once,
+    /// one fold per speed, never fitting on the speed it tests; alternate
+    /// radii fits on the grid's 1st, 3rd, … radii and tests the others.
+    #[test]
+    fn splits_partition_the_turns() {
+        let radii = [10.0, 20.0, 40.0, 80.0];
+        let turns: Vec<Turn> = [2.0, 6.0, 10.0]
+            .iter()
+            .flat_map(|&v| {
+                radii.iter().map(move |&r| Turn {
+                    speed_mps: v,
+                    radius_m: r,
+                    v_mps: v,
+                    gamma_rad: 2.6 / r,
+                    alpha_rad: 0.0,
+                    beta_rad: 0.0,
+                    lat_accel_mps2: v * v / r,
+                    per: 0.0,
+                })
+            })
+            .collect();
+        let loso = Split::LeaveOneSpeedOut.folds(&turns, &radii);
+        assert_eq!(loso.len(), 3);
+        let mut tested: Vec<usize> = loso.iter().flat_map(|f| f.1.clone()).collect();
+        tested.sort();
+        assert_eq!(tested, (0..12).collect::<Vec<_>>());
+        for (fit, test) in &loso {
+            assert_eq!((fit.len(), test.len()), (8, 4));
+            let v = turns[test[0]].speed_mps;
+            assert!(fit.iter().all(|&i| turns[i].speed_mps != v));
+        }
+        let alt = Split::AlternateRadii.folds(&turns, &radii);
+        assert_eq!(alt.len(), 1);
+        assert!(alt[0]
+            .0
+            .iter()
+            .all(|&i| [10.0, 40.0].contains(&turns[i].radius_m)));
+        assert!(alt[0]
+            .1
+            .iter()
+            .all(|&i| [20.0, 80.0].contains(&turns[i].radius_m)));
+        assert_eq!(alt[0].0.len() + alt[0].1.len(), 12);
+    }
 }
