@@ -11,6 +11,6 @@ pub use run::{
     RunFailure, PLOT_SAMPLES,
 };
 pub use simulate::{
-    build, patch_names, settings, simulate, simulate_batch, simulate_each, simulate_while,
-    vehicle_setup, PartialRun,
+    build, patch_names, plan_batches, settings, simulate, simulate_batch, simulate_each,
+    simulate_while, vehicle_setup, PartialRun, MAX_BATCH,
 };

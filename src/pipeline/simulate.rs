@@ -69,6 +69,31 @@ pub fn settings(s: &Scenario) -> StepSettings {
     }
 }
 
+/// Most vehicles in one rapier world: past ~32 the per-vehicle cost no
+/// longer falls (RAPIER_NOTES.md: 0.97 µs per car at 8, 0.67 µs at 32).
+pub const MAX_BATCH: usize = 32;
+
+/// Groups runs into batches for [`simulate_batch`]: runs of equal step
+/// settings (`None`: a run not to simulate, left out), in order of first
+/// appearance, at most [`MAX_BATCH`] to a batch and small enough that each
+/// of `threads` threads gets one. Indices into `settings`.
+pub fn plan_batches(settings: &[Option<StepSettings>], threads: usize) -> Vec<Vec<usize>> {
+    let mut groups: Vec<(StepSettings, Vec<usize>)> = Vec::new();
+    for (i, s) in settings.iter().enumerate() {
+        let Some(s) = s else { continue };
+        match groups.iter_mut().find(|g| g.0 == *s) {
+            Some(g) => g.1.push(i),
+            None => groups.push((*s, vec![i])),
+        }
+    }
+    let valid: usize = groups.iter().map(|g| g.1.len()).sum();
+    let size = valid.div_ceil(threads.max(1)).clamp(1, MAX_BATCH);
+    groups
+        .iter()
+        .flat_map(|g| g.1.chunks(size).map(<[usize]>::to_vec))
+        .collect()
+}
+
 /// Runs scenarios that share their step settings in one rapier world
 /// ([`Batch`]); each result equals what [`simulate`] gives for it alone.
 ///

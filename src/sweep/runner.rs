@@ -11,7 +11,7 @@ use super::plan::{Plan, RunSpec};
 use crate::error::IoContext;
 use crate::format::csv_line;
 use crate::pipeline::{
-    analyse_trace, settings, simulate_batch, write_outcome, PartialRun, RunFailure,
+    analyse_trace, plan_batches, settings, simulate_batch, write_outcome, PartialRun, RunFailure,
 };
 use crate::report::summary;
 use crate::scenario::{parse, Scenario};
@@ -94,9 +94,7 @@ pub fn header(plan: &Plan) -> Vec<String> {
 /// One runs.csv line with the run's step count and whether it succeeded.
 type Row = (String, u64, bool);
 
-/// Most vehicles in one rapier world: past ~32 the per-vehicle cost no
-/// longer falls (RAPIER_NOTES.md: 0.97 µs per car at 8, 0.67 µs at 32).
-pub const MAX_BATCH: usize = 32;
+pub use crate::pipeline::MAX_BATCH;
 
 fn blank_row(run: &RunSpec, status: &str) -> String {
     let mut cells = vec![run.index.to_string()];
@@ -174,20 +172,17 @@ fn execute_chunk(
         Prepared::Invalid(_) => unreachable!("only valid runs are batched"),
     };
     let mut out: Vec<Option<Row>> = vec![None; runs.len()];
-    let mut groups: Vec<(crate::physics::StepSettings, Vec<usize>)> = Vec::new();
+    let mut valid = Vec::with_capacity(prepared.len());
     for (i, p) in prepared.iter().enumerate() {
         match p {
-            Prepared::Invalid(status) => out[i] = Some((blank_row(runs[i], status), 0, false)),
-            Prepared::Ready(s) => match groups.iter_mut().find(|g| g.0 == settings(s)) {
-                Some(g) => g.1.push(i),
-                None => groups.push((settings(s), vec![i])),
-            },
+            Prepared::Invalid(status) => {
+                out[i] = Some((blank_row(runs[i], status), 0, false));
+                valid.push(None);
+            }
+            Prepared::Ready(s) => valid.push(Some(settings(s))),
         }
     }
-    // Batches small enough that every thread gets one.
-    let valid: usize = groups.iter().map(|g| g.1.len()).sum();
-    let size = valid.div_ceil(threads.max(1)).clamp(1, MAX_BATCH);
-    let batches: Vec<&[usize]> = groups.iter().flat_map(|g| g.1.chunks(size)).collect();
+    let batches = plan_batches(&valid, threads);
     let done: Vec<Vec<(usize, Result<Row>)>> = batches
         .par_iter()
         .map(|members| {

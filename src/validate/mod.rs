@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use crate::analysis::Summary;
 use crate::error::IoContext;
-use crate::pipeline::{analyse_trace, run_and_analyse, settings, simulate_batch};
+use crate::pipeline::{analyse_trace, plan_batches, run_and_analyse, settings, simulate_batch};
 use crate::report::output::write_file_atomic;
 use crate::scenario::Scenario;
 use crate::Result;
@@ -92,28 +92,15 @@ pub fn run_all(scenarios: &[Scenario]) -> Result<Vec<Summary>> {
         .collect()
 }
 
-/// Vehicles per rapier world in [`run_batched`]: rapier's per-step cost is
-/// shared by the bodies of one world (0.67 µs per car-step at 32 cars
-/// against 4.5 µs alone, RAPIER_NOTES.md).
-pub const BATCH: usize = 32;
-
 /// As [`run_all`], for many short runs: scenarios of equal step settings
-/// share a rapier world in batches of up to [`BATCH`]
-/// ([`simulate_batch`]: each result equals its run alone), the batches run
-/// in parallel. Summaries in input order, or the first failure.
+/// share a rapier world in batches of up to [`crate::pipeline::MAX_BATCH`]
+/// ([`plan_batches`], [`simulate_batch`]: each result equals its run
+/// alone; rapier's per-step cost is shared by the bodies of one world,
+/// RAPIER_NOTES.md), the batches run in parallel. Summaries in input
+/// order, or the first failure.
 pub fn run_batched(scenarios: &[Scenario]) -> Result<Vec<Summary>> {
-    let mut groups: Vec<(crate::physics::StepSettings, Vec<usize>)> = Vec::new();
-    for (i, s) in scenarios.iter().enumerate() {
-        match groups.iter_mut().find(|g| g.0 == settings(s)) {
-            Some(g) => g.1.push(i),
-            None => groups.push((settings(s), vec![i])),
-        }
-    }
-    let threads = rayon::current_num_threads().max(1);
-    let batches: Vec<&[usize]> = groups
-        .iter()
-        .flat_map(|g| g.1.chunks(g.1.len().div_ceil(threads).clamp(1, BATCH)))
-        .collect();
+    let all: Vec<_> = scenarios.iter().map(|s| Some(settings(s))).collect();
+    let batches = plan_batches(&all, rayon::current_num_threads());
     let done: Vec<Vec<(usize, Result<Summary>)>> = batches
         .par_iter()
         .map(|members| {
