@@ -8,11 +8,13 @@
 pub mod lhd;
 pub mod paper;
 pub mod physics;
+pub mod predictors;
 pub mod ranking;
 pub mod replay;
 pub mod slip;
 pub mod theory;
 pub mod transients;
+pub mod uncertainty;
 pub mod vehicles;
 
 use std::fmt::Write as _;
@@ -22,7 +24,7 @@ use rayon::prelude::*;
 
 use crate::analysis::Summary;
 use crate::error::IoContext;
-use crate::pipeline::run_and_analyse;
+use crate::pipeline::{analyse_trace, plan_batches, run_and_analyse, settings, simulate_batch};
 use crate::report::output::write_file_atomic;
 use crate::scenario::Scenario;
 use crate::Result;
@@ -91,6 +93,44 @@ pub fn run_all(scenarios: &[Scenario]) -> Result<Vec<Summary>> {
         .collect()
 }
 
+/// As [`run_all`], for many short runs: scenarios of equal step settings
+/// share a rapier world in batches of up to [`crate::pipeline::MAX_BATCH`]
+/// ([`plan_batches`], [`simulate_batch`]: each result equals its run
+/// alone; rapier's per-step cost is shared by the bodies of one world,
+/// RAPIER_NOTES.md), the batches run in parallel. Summaries in input
+/// order, or the first failure.
+pub fn run_batched(scenarios: &[Scenario]) -> Result<Vec<Summary>> {
+    let all: Vec<_> = scenarios.iter().map(|s| Some(settings(s))).collect();
+    let batches = plan_batches(&all, rayon::current_num_threads());
+    let done: Vec<Vec<(usize, Result<Summary>)>> = batches
+        .par_iter()
+        .map(|members| {
+            let batch: Vec<&Scenario> = members.iter().map(|&i| &scenarios[i]).collect();
+            members
+                .iter()
+                .zip(simulate_batch(&batch))
+                .map(|(&i, trace)| {
+                    let s = &scenarios[i];
+                    let summary = trace
+                        .map_err(crate::pipeline::RunFailure::Diverged)
+                        .and_then(|t| analyse_trace(s, t))
+                        .map(|o| o.summary)
+                        .map_err(|e| crate::Error::from(e).context(s.name()));
+                    (i, summary)
+                })
+                .collect()
+        })
+        .collect();
+    let mut out: Vec<Option<Summary>> = vec![None; scenarios.len()];
+    for (i, r) in done.into_iter().flatten() {
+        out[i] = Some(r?);
+    }
+    Ok(out
+        .into_iter()
+        .map(|o| o.expect("every run is in a batch"))
+        .collect())
+}
+
 /// Mean, and coefficient of variation (std / |mean|).
 pub fn mean_cv(values: &[f64]) -> (f64, f64) {
     let n = values.len().max(1) as f64;
@@ -100,12 +140,13 @@ pub fn mean_cv(values: &[f64]) -> (f64, f64) {
 }
 
 /// The reports, in the order they are made, by file stem.
-pub const REPORTS: [&str; 7] = [
+pub const REPORTS: [&str; 8] = [
     "paper",
     "physics_vs_theory",
     "kinematic_replay",
     "slip_percentage",
     "geometry_ranking",
+    "uncertainty",
     "lhd_slip",
     "transients",
 ];
@@ -132,6 +173,7 @@ pub fn validate_watched(
             "slip_percentage" => slip::report(scenarios_dir, size)?,
             "lhd_slip" => lhd::report(scenarios_dir, size)?,
             "transients" => transients::report(scenarios_dir, size)?,
+            "uncertainty" => uncertainty::report(size)?,
             _ => ranking::report(scenarios_dir, size)?,
         };
         out.push(report.write(dir)?);
