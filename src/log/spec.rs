@@ -331,6 +331,13 @@ pub struct LogSpec {
 }
 
 impl LogSpec {
+    /// Half the differentiator's window (s): within it of either end of a
+    /// log the fit is one-sided, so its rates are less accurate there.
+    pub fn edge_s(&self) -> f64 {
+        let Differentiator::LocalPolynomial { window_s, .. } = self.file.differentiator;
+        window_s / 2.0
+    }
+
     /// Checks a spec file; the first violation, with its field path.
     pub fn from_file(file: LogSpecFile, origin: PathBuf) -> Result<Self, Violation> {
         if let Some(v) = violations(&file).into_iter().next() {

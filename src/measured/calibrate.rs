@@ -13,16 +13,20 @@
 //!         (field: "vehicle.front_tyre.cornering_stiffness_n_per_rad", min: 50.0, max: 20000.0),
 //!         (field: "log.steering.gain", min: 0.5, max: 1.2, start: 1.0),
 //!     ],
-//!     weights: (path_m: 1.0, yaw_rate_degps: 1.0, speed_mps: 1.0),   // the defaults
+//!     weights: (path_m: 1.0, yaw_rate_degps: 1.0, speed_mps: 1.0, heading_deg: 1.0),   // the defaults
 //!     max_evaluations: 150,                                            // default 150
 //! )
 //! ```
 //!
-//! **The error minimised** is J = (1/N) Σ_logs [w_p e_p² + w_r e_r² + w_v e_v²]
+//! **The error minimised** is
+//! J = (1/N) Σ_logs [w_p e_p² + w_r e_r² + w_v e_v² + w_h e_h²]
 //! with e_p the RMS distance between the simulated and logged rear-axle
-//! paths (m), e_r the RMS yaw-rate difference (deg/s) and e_v the RMS speed
-//! difference (m/s), each at the log's samples; the weights carry the units
-//! (1/m², s²/deg², s²/m²).
+//! paths (m), e_r the RMS yaw-rate difference (deg/s), e_v the RMS speed
+//! difference (m/s) and e_h the RMS heading difference (deg), each at the
+//! log's samples; the weights carry the units (1/m², s²/deg², s²/m²,
+//! 1/deg²). The heading term is what separates the axles: in a steady turn
+//! the path and the yaw rate depend on the slip angles only through
+//! γ − β + α (the radius), while the heading sits α off the rear-axle path.
 //!
 //! **The optimiser** is argmin's Nelder–Mead on the parameters scaled to
 //! [0, 1] by their bounds (clamped there): J is a simulation, with no
@@ -82,6 +86,9 @@ pub struct Weights {
     /// Of the squared RMS speed error (s²/m²), default 1.
     #[serde(default = "one")]
     pub speed_mps: f64,
+    /// Of the squared RMS heading error (1/deg²), default 1.
+    #[serde(default = "one")]
+    pub heading_deg: f64,
 }
 
 fn one() -> f64 {
@@ -94,6 +101,7 @@ impl Default for Weights {
             path_m: 1.0,
             yaw_rate_degps: 1.0,
             speed_mps: 1.0,
+            heading_deg: 1.0,
         }
     }
 }
@@ -160,6 +168,7 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
         ("weights.path_m", file.weights.path_m),
         ("weights.yaw_rate_degps", file.weights.yaw_rate_degps),
         ("weights.speed_mps", file.weights.speed_mps),
+        ("weights.heading_deg", file.weights.heading_deg),
     ] {
         if !(v.is_finite() && v >= 0.0) {
             let p = pos(name);
@@ -302,7 +311,7 @@ impl Problem<'_> {
             .map(|log| {
                 let run = driven(&scenario, log, &spec)?;
                 let trace = simulate(&run).map_err(|p| Error::Diverged(p.error))?;
-                let m = compare(&trace, log);
+                let m = compare(&trace, log, spec.edge_s());
                 let per = analyse_trace(&run, trace)
                     .ok()
                     .and_then(|o| o.summary.per_measured);
@@ -320,6 +329,7 @@ impl Problem<'_> {
                     (w.path_m / n).sqrt() * m.rms_path_m,
                     (w.yaw_rate_degps / n).sqrt() * m.rms_yaw_rate_degps,
                     (w.speed_mps / n).sqrt() * m.rms_speed_mps,
+                    (w.heading_deg / n).sqrt() * m.rms_heading_deg,
                 ]
             })
             .collect()
@@ -522,7 +532,7 @@ pub fn write(out_dir: &Path, c: &Calibration, r: &Calibrated) -> Result<()> {
         csv_text(&["field", "value", "std_error", "min", "max"], &prow).as_bytes(),
     )?;
     let mut md = format!(
-        "# Calibration of {}\n\nNelder–Mead (argmin) on {} logs, {} evaluations; error J = (1/N) Σ [w_p e_p² + w_r e_r² + w_v e_v²] from {:.6} to {:.6} (weights {:?}). Standard errors from the Jacobian of the residuals (Gauss–Newton; a lower bound where the model cannot follow the logs).\n\n",
+        "# Calibration of {}\n\nNelder–Mead (argmin) on {} logs, {} evaluations; error J = (1/N) Σ [w_p e_p² + w_r e_r² + w_v e_v² + w_h e_h²] from {:.6} to {:.6} (weights {:?}). Standard errors from the Jacobian of the residuals (Gauss–Newton; a lower bound where the model cannot follow the logs).\n\n",
         c.scenario_path.display(),
         r.fits.len(),
         r.evaluations,

@@ -16,6 +16,16 @@ use super::MeasuredLog;
 /// Trace rows of a driven run (s): 50 Hz, above the logs' 30 Hz.
 pub const DRIVEN_OUTPUT_S: f64 = 0.02;
 
+/// Natural frequency of the speed loop in a driven run (rad/s), unless the
+/// base scenario sets one. The log's speed already carries the vehicle's
+/// own response (its droop when slip drag sets in, its lag behind the
+/// throttle), so the driven run must follow it closely, not add a second
+/// lag: at the default 1 rad/s a cosim-made circle at 2.5 m/s is followed
+/// 2.5 cm/s slow for seconds (4.8 cm RMS path error at the true stiffness,
+/// which calibration then absorbed by an 8.6 % low stiffness); at 10 rad/s
+/// the same run is 2 mm RMS off.
+pub const DRIVEN_SPEED_BANDWIDTH_RADPS: f64 = 10.0;
+
 /// `base` driven by `log`'s commands: named after the log, as long as the
 /// log's analysed part, with the steady part of the log.
 pub fn driven(base: &Scenario, log: &MeasuredLog, spec: &LogSpec) -> Result<Scenario> {
@@ -47,6 +57,10 @@ pub fn driven(base: &Scenario, log: &MeasuredLog, spec: &LogSpec) -> Result<Scen
         f.output_interval_s = DRIVEN_OUTPUT_S.max(f.dt_s);
         f.driver.steering = SteeringFile::ProfileDeg(steering);
         f.driver.speed = SpeedSpec::Profile(speed);
+        if f.driver.speed_bandwidth_radps.is_none() {
+            // Within the check's bound 0.05 / dt_s.
+            f.driver.speed_bandwidth_radps = Some(DRIVEN_SPEED_BANDWIDTH_RADPS.min(0.05 / f.dt_s));
+        }
         f.start.x_m = k.x_m;
         f.start.y_m = k.y_m;
         f.start.heading_deg = crate::kinematics::wrap_angle(k.theta_rad).to_degrees();
@@ -68,15 +82,29 @@ pub struct Mismatch {
     pub rms_yaw_rate_degps: f64,
     /// RMS speed difference (m/s).
     pub rms_speed_mps: f64,
+    /// RMS heading difference (deg): with the path, it tells the rear slip
+    /// α (the angle between heading and path) from the front slip β, which
+    /// the path and yaw rate alone see only as their difference.
+    pub rms_heading_deg: f64,
 }
 
 /// Compares a driven run's trace with the log, the run interpolated
-/// linearly to each log sample's time.
-pub fn compare(sim: &Trace, log: &MeasuredLog) -> Mismatch {
+/// linearly to each log sample's time. The path and heading are the log's
+/// pose and count everywhere; the yaw rate and speed are the
+/// differentiator's, which is one-sided and biased within `edge_s` (half
+/// its window) of either end of the log, so those samples are left out of
+/// their RMS (on a cosim-made circle the edge rows were 0.05° off in α and
+/// 0.4°/s in yaw rate, and calibration fitted the stiffness to them).
+pub fn compare(sim: &Trace, log: &MeasuredLog, edge_s: f64) -> Mismatch {
     let s = &sim.samples;
-    let mut sums = (0.0, 0.0, 0.0);
+    let mut sums = (0.0, 0.0, 0.0, 0.0);
+    let mut rates = 0usize;
     let mut last = 0.0;
     let mut j = 0;
+    let (t0, t1) = match (log.samples.first(), log.samples.last()) {
+        (Some(a), Some(b)) => (a.sample.t_s + edge_s, b.sample.t_s - edge_s),
+        _ => (0.0, 0.0),
+    };
     for e in &log.samples {
         let t = e.sample.t_s;
         while j + 2 < s.len() && s[j + 1].t_s < t {
@@ -93,17 +121,27 @@ pub fn compare(sim: &Trace, log: &MeasuredLog) -> Mismatch {
         let d = (l(a.kin.x_m, b.kin.x_m) - k.x_m).hypot(l(a.kin.y_m, b.kin.y_m) - k.y_m);
         let dr = (l(a.kin.yaw_rate_radps, b.kin.yaw_rate_radps) - k.yaw_rate_radps).to_degrees();
         let dv = l(a.kin.v_mps, b.kin.v_mps) - k.v_mps;
+        // Headings interpolated through their wrapped difference.
+        let theta =
+            a.kin.theta_rad + crate::kinematics::wrap_angle(b.kin.theta_rad - a.kin.theta_rad) * w;
+        let dh = crate::kinematics::wrap_angle(theta - k.theta_rad).to_degrees();
         sums.0 += d * d;
-        sums.1 += dr * dr;
-        sums.2 += dv * dv;
+        sums.3 += dh * dh;
+        if (t0..=t1).contains(&t) {
+            sums.1 += dr * dr;
+            sums.2 += dv * dv;
+            rates += 1;
+        }
         last = d;
     }
     let n = log.samples.len().max(1) as f64;
+    let r = rates.max(1) as f64;
     Mismatch {
         rms_path_m: (sums.0 / n).sqrt(),
         final_path_m: last,
-        rms_yaw_rate_degps: (sums.1 / n).sqrt(),
-        rms_speed_mps: (sums.2 / n).sqrt(),
+        rms_yaw_rate_degps: (sums.1 / r).sqrt(),
+        rms_speed_mps: (sums.2 / r).sqrt(),
+        rms_heading_deg: (sums.3 / n).sqrt(),
     }
 }
 

@@ -69,7 +69,7 @@ pub fn predict(scenario: &Scenario, paths: &[PathBuf], spec: &LogSpec) -> Result
             let log = load(plan, spec, reference)?;
             let run = driven(scenario, &log, spec)?;
             let trace = simulate(&run).map_err(|p| crate::Error::Diverged(p.error))?;
-            let m = compare(&trace, &log);
+            let m = compare(&trace, &log, spec.edge_s());
             let samples: Vec<_> = log.samples.iter().map(|e| e.sample).collect();
             let (k_a, k_b) = (a.k_alpha, a.k_beta);
             let models = crate::analysis::analyse(

@@ -271,17 +271,27 @@ pub struct SpeedController {
     integral_m: f64,
 }
 
+/// The speed loop's natural frequency unless a scenario sets one (rad/s).
+pub const DEFAULT_SPEED_BANDWIDTH_RADPS: f64 = 1.0;
+
 impl Default for SpeedController {
     fn default() -> Self {
-        Self {
-            kp_per_s: 2.0,
-            ki_per_s2: 1.0,
-            integral_m: 0.0,
-        }
+        Self::with_bandwidth(DEFAULT_SPEED_BANDWIDTH_RADPS)
     }
 }
 
 impl SpeedController {
+    /// The PI loop with natural frequency `omega_n` (rad/s): on the plant
+    /// m dv/dt = F the closed loop is s² + k_p s + k_i, critically damped
+    /// with k_p = 2 ω_n, k_i = ω_n² (ω_n = 1 gives the default 2 and 1).
+    pub fn with_bandwidth(omega_n_radps: f64) -> Self {
+        Self {
+            kp_per_s: 2.0 * omega_n_radps,
+            ki_per_s2: omega_n_radps * omega_n_radps,
+            integral_m: 0.0,
+        }
+    }
+
     /// Drive force (N) towards `target` (speed m/s, acceleration m/s²) from
     /// the signed speed `v_mps` over a step of `dt_s`.
     pub fn force_n(

@@ -110,6 +110,8 @@ pub struct VehicleSetup {
     pub steering: SteeringCommand,
     /// Its target speed.
     pub speed: SpeedSpec,
+    /// Its speed loop.
+    pub controller: SpeedController,
     /// Its initial state.
     pub init: InitialState,
     /// When to declare the run diverged.
@@ -133,6 +135,7 @@ impl Vehicle {
             terrain,
             steering,
             speed,
+            controller,
             init,
             guard,
         } = setup;
@@ -165,7 +168,7 @@ impl Vehicle {
             terrain,
             steering,
             speed,
-            controller: SpeedController::default(),
+            controller,
             gamma_rad: init.gamma_rad,
             gamma_rate_radps: 0.0,
             transfer: LoadTransfer::default(),

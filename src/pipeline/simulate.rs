@@ -3,7 +3,7 @@
 //! vehicles that share one world.
 
 use crate::physics::driver::interpolate;
-use crate::physics::driver::{SpeedSpec, SteeringCommand};
+use crate::physics::driver::{SpeedController, SpeedSpec, SteeringCommand};
 use crate::physics::vehicle::InitialState;
 use crate::physics::world::{Batch, Diverged, Simulation, StepSettings, VehicleSetup};
 use crate::scenario::Scenario;
@@ -56,6 +56,7 @@ pub fn vehicle_setup(s: &Scenario) -> VehicleSetup {
         terrain: s.build_terrain(),
         steering,
         speed: s.driver().speed.clone(),
+        controller: SpeedController::with_bandwidth(s.driver().speed_bandwidth_radps),
         init,
         guard: s.guard(),
     }

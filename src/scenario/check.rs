@@ -102,6 +102,8 @@ pub const POSITION_M: Range = Range::symmetric(1e6, " m");
 pub const ANGLE_DEG: Range = Range::symmetric(360.0, " deg");
 /// A patch size.
 pub const SIZE_M: Range = Range::above(0.0, 1e6, " m");
+/// Upper bound of the speed loop's natural frequency (rad/s).
+pub const SPEED_BANDWIDTH_RADPS: f64 = 100.0;
 /// A commanded or initial speed.
 pub const SPEED_MPS: Range = Range::symmetric(30.0, " m/s");
 /// Pure-pursuit look-ahead distance.
@@ -688,6 +690,20 @@ fn check_driver(c: &mut Checker, f: &ScenarioFile) {
                 }
             }
         }
+    }
+    if let Some(w) = f.driver.speed_bandwidth_radps {
+        // The explicit PI update is stable and smooth while k_p dt = 2 ω_n dt
+        // stays small: at most 0.1.
+        c.check_because(
+            "driver.speed_bandwidth_radps",
+            w,
+            Range::above(
+                0.0,
+                SPEED_BANDWIDTH_RADPS.min(0.05 / f.dt_s.max(1e-9)),
+                " rad/s",
+            ),
+            "above 0, at most 100 rad/s and 0.05 / dt_s",
+        );
     }
     match &f.driver.speed {
         SpeedSpec::Constant(v) => c.check("driver.speed", *v, SPEED_MPS),

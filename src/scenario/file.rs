@@ -147,6 +147,12 @@ pub struct DriverFile {
     pub steering: SteeringFile,
     /// Target speed of the rear-axle midpoint.
     pub speed: SpeedSpec,
+    /// Natural frequency ω_n of the speed loop (rad/s), default 1: the PI
+    /// gains are k_p = 2 ω_n, k_i = ω_n², critically damped on the mass.
+    /// Runs driven by a log's speed raise it (`measured::drive`) so that the
+    /// simulated speed follows the logged one instead of lagging it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_bandwidth_radps: Option<f64>,
 }
 
 /// Initial state.

@@ -81,6 +81,8 @@ pub struct DriverSpec {
     pub steering: SteeringSpec,
     /// Target speed of the rear-axle midpoint.
     pub speed: SpeedSpec,
+    /// Natural frequency of the speed loop (rad/s).
+    pub speed_bandwidth_radps: f64,
 }
 
 /// Initial state, checked (angles in radians).
@@ -178,6 +180,10 @@ impl Scenario {
                     },
                 },
                 speed: f.driver.speed.clone(),
+                speed_bandwidth_radps: f
+                    .driver
+                    .speed_bandwidth_radps
+                    .unwrap_or(crate::physics::driver::DEFAULT_SPEED_BANDWIDTH_RADPS),
             },
             start: StartSpec {
                 x_m: f.start.x_m,
