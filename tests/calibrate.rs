@@ -50,15 +50,17 @@ fn log_of(trace: &str) -> String {
 }
 
 /// Two 8 s circles (R = 3 m at 1.5 and 2.5 m/s) of the §5.2 Ackermann
-/// vehicle with rear cornering stiffness 7850 N/rad, logged at 30 Hz; the
-/// calibration frees the rear stiffness in [2000, 20000] from 4000. The
-/// rear stiffness sets the rear slip (α ≈ 0.55° and 1.5°) and so the path:
-/// the fit must land near 7850. Measured: 7178 N/rad (−8.6 %) after 23
-/// evaluations, J from 0.98 to 0.017. The shortfall is not the optimiser:
-/// at the true stiffness the driven runs turn with less slip than the runs
-/// that made the logs (PER −0.0209 against −0.0242 at 2.5 m/s), so the fit
-/// lowers the stiffness to match; the cause (start state, speed profile
-/// from the smoothed V) is still open. Bound 15 %, within 2× of that.
+/// vehicle with cornering stiffness 7850 N/rad on both axles, logged at
+/// 30 Hz; the calibration frees both in [2000, 20000], from 4000 (rear)
+/// and 12000 (front). The rear stiffness sets α (≈ 0.55° and 1.5°), seen
+/// as the heading's offset from the path; the front one β, seen in the
+/// radius: the fit must land at 7850 on both. Measured: rear 7966 N/rad
+/// (+1.5 %), front 7929 N/rad (+1.0 %) after 95 evaluations, J from 72 to
+/// 2.7e-5 (the residual is the start, where the log's one-sided speed
+/// estimate is 0.8 % high). Before the driven runs followed the log's
+/// speed closely (a 1 rad/s speed loop lagging it by 2.5 cm/s) and before
+/// the differentiator's edge rows were left out of the rates, the rear
+/// stiffness alone came back 8.6 % low. Bound 5 %, 3.3× the larger error.
 #[test]
 fn calibrate_recovers_a_known_stiffness() {
     let dir = tempfile::tempdir().unwrap();
@@ -95,7 +97,7 @@ fn calibrate_recovers_a_known_stiffness() {
     std::fs::write(d.join("spec.ron"), SPEC).unwrap();
     std::fs::write(
         d.join("calib.ron"),
-        "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 4000.0)], max_evaluations: 20)",
+        "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 4000.0), (field: \"vehicle.front_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 12000.0)], max_evaluations: 200)",
     )
     .unwrap();
     let out = d.join("cal");
@@ -111,20 +113,24 @@ fn calibrate_recovers_a_known_stiffness() {
         .assert()
         .success();
     let params = std::fs::read_to_string(out.join("parameters.csv")).unwrap();
-    let value: f64 = params
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .nth(1)
-        .unwrap()
-        .parse()
-        .unwrap();
+    let value = |row: usize| -> f64 {
+        params
+            .lines()
+            .nth(row)
+            .unwrap()
+            .split(',')
+            .nth(1)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (rear, front) = (value(1), value(2));
     eprintln!(
-        "rear stiffness fitted: {value} N/rad\n{params}\n{}",
+        "stiffness fitted: rear {rear}, front {front} N/rad\n{params}\n{}",
         std::fs::read_to_string(out.join("report.md")).unwrap()
     );
-    assert!((value / 7850.0 - 1.0).abs() < 0.15, "{value}");
+    assert!((rear / 7850.0 - 1.0).abs() < 0.05, "rear {rear}");
+    assert!((front / 7850.0 - 1.0).abs() < 0.05, "front {front}");
     for f in [
         "calibrated.ron",
         "calibrated_spec.ron",
