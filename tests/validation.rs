@@ -37,6 +37,7 @@ fn committed_reports_match_the_code() {
         "slip_percentage",
         "geometry_ranking",
         "lhd_slip",
+        "measured_vehicle",
     ] {
         let committed = read_keys(&root.join("validation").join(report).join("keys.csv")).unwrap();
         let fresh = read_keys(&out.path().join(report).join("keys.csv")).unwrap();

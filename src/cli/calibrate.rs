@@ -30,11 +30,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .with_context(|| format!("cosim calibrate {}", args.calibration.display()))?;
     write(&args.out, &c, &r)?;
     println!(
-        "J = {:.6} (start {:.6}) after {} evaluations",
-        r.cost, r.cost_start, r.evaluations
+        "J = {:.6} (start {:.6}) after {} evaluations ({} refused by the checks)",
+        r.cost, r.cost_start, r.evaluations, r.refused
     );
     for (f, (v, s)) in c.file.free.iter().zip(r.values.iter().zip(&r.std_errors)) {
-        println!("  {} = {v:.6} ± {s:.3e}", f.field);
+        match s {
+            Some(s) => println!("  {} = {v:.6} ± {s:.3e}", f.field),
+            None => println!(
+                "  {} = {v:.6} (no standard error: singular Jacobian)",
+                f.field
+            ),
+        }
     }
     println!("→ {}", args.out.display());
     Ok(())

@@ -48,11 +48,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::drive::{compare, driven, pooled_percentages, Mismatch};
-use super::{load, prepare, MeasuredLog, ReferenceEstimate};
+use super::{load, prepare, LogPlan, MeasuredLog, ReferenceEstimate};
 use crate::format::{csv_text, num, opt};
 use crate::log::spec::parse_spec;
 use crate::log::LogSpec;
-use crate::pipeline::{analyse_trace, simulate};
+use crate::pipeline::simulate_batch;
 use crate::report::output::write_file_atomic;
 use crate::scenario::locate::set_field;
 use crate::scenario::{Scenario, ScenarioError};
@@ -238,6 +238,14 @@ impl Calibration {
         Ok((scenario, spec))
     }
 
+    /// Whether a free field changes how the logs are read (the samples'
+    /// γ follows the steering gain and offset): the logs are read again
+    /// with the fitted spec for the percentages and PERs reported. The
+    /// driven runs need not: they map the raw command through the spec.
+    fn reads_logs(&self) -> bool {
+        self.file.free.iter().any(|f| f.field.starts_with("log."))
+    }
+
     fn moves_reference(&self) -> bool {
         self.file
             .free
@@ -251,14 +259,17 @@ impl Calibration {
 pub struct Calibrated {
     /// Fitted values, in the order of the free list.
     pub values: Vec<f64>,
-    /// Their standard errors (Jacobian estimate); NaN where singular.
-    pub std_errors: Vec<f64>,
+    /// Their standard errors (Jacobian estimate); `None` where the
+    /// Jacobian is singular or could not be formed.
+    pub std_errors: Vec<Option<f64>>,
     /// Error J at the start and at the optimum.
     pub cost_start: f64,
     /// Error J at the optimum.
     pub cost: f64,
     /// Evaluations of J.
     pub evaluations: u64,
+    /// Of those, candidates refused (failed check or diverged run).
+    pub refused: u64,
     /// Per log: name, mismatch, PER measured, PER simulated.
     pub fits: Vec<(String, Mismatch, Option<f64>, Option<f64>)>,
     /// Percentages fitted over the logs' steady parts together.
@@ -271,11 +282,17 @@ pub struct Calibrated {
     pub reference: ReferenceEstimate,
 }
 
+/// The cost of a refused candidate: far above any J of a run that follows
+/// a log at all (J is a sum of squared RMS errors in m, deg/s, m/s, deg).
+pub const REFUSED_COST: f64 = 1e12;
+
 struct Problem<'a> {
     calibration: &'a Calibration,
     logs: Vec<MeasuredLog>,
-    paths: Vec<PathBuf>,
+    plans: Vec<LogPlan>,
+    reference: ReferenceEstimate,
     evaluations: std::sync::atomic::AtomicU64,
+    refused: std::sync::atomic::AtomicU64,
 }
 
 /// Per log: the mismatch and the PER of the simulated run.
@@ -292,32 +309,69 @@ impl Problem<'_> {
             .collect()
     }
 
-    fn runs(&self, values: &[f64]) -> Result<Runs> {
+    /// The driven runs of every log at `values`: their mismatch, and with
+    /// `with_per` the PER of each simulated run. The runs share one step
+    /// setting, so they go in rapier batches (`simulate_batch`), one batch
+    /// per worker thread.
+    fn runs(&self, values: &[f64], with_per: bool) -> Result<Runs> {
         self.evaluations
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let (scenario, spec) = self.calibration.apply(values)?;
         let reloaded;
         let logs = if self.calibration.moves_reference() {
-            let (plans, reference) = prepare(&self.paths, &spec)?;
-            reloaded = plans
-                .par_iter()
-                .map(|p| load(p, &spec, reference))
-                .collect::<Result<Vec<_>>>()?;
+            reloaded = reread(&self.plans, &spec, self.reference, true)?;
             &reloaded
         } else {
             &self.logs
         };
-        logs.par_iter()
-            .map(|log| {
-                let run = driven(&scenario, log, &spec)?;
-                let trace = simulate(&run).map_err(|p| Error::Diverged(p.error))?;
-                let m = compare(&trace, log, spec.edge_s());
-                let per = analyse_trace(&run, trace)
-                    .ok()
-                    .and_then(|o| o.summary.per_measured);
-                Ok((m, per))
+        let scenarios = logs
+            .iter()
+            .map(|log| driven(&scenario, log, &spec))
+            .collect::<Result<Vec<_>>>()?;
+        let chunk = logs
+            .len()
+            .div_ceil(rayon::current_num_threads().max(1))
+            .max(1);
+        let out: Vec<Vec<Result<(Mismatch, Option<f64>)>>> = scenarios
+            .par_chunks(chunk)
+            .zip(logs.par_chunks(chunk))
+            .map(|(runs, logs)| {
+                let refs: Vec<&Scenario> = runs.iter().collect();
+                simulate_batch(&refs)
+                    .into_iter()
+                    .zip(runs.iter().zip(logs))
+                    .map(|(trace, (run, log))| {
+                        let trace = trace.map_err(|p| Error::Diverged(p.error))?;
+                        let m = compare(&trace, log, spec.edge_s());
+                        // The PER over the steady part only: a log that
+                        // starts from standstill has slip angles of ±90°
+                        // at V ≈ 0, where the replay's eq. (1) is singular.
+                        let per = if with_per {
+                            let a = run.analysis();
+                            let steady: Vec<_> = trace
+                                .samples
+                                .iter()
+                                .filter(|x| x.t_s >= a.steady_after_s)
+                                .copied()
+                                .collect();
+                            crate::analysis::analyse(
+                                &run.vehicle().geometry,
+                                &steady,
+                                a.steady_after_s,
+                                None,
+                                None,
+                            )
+                            .ok()
+                            .and_then(|o| o.steady.per_measured)
+                        } else {
+                            None
+                        };
+                        Ok((m, per))
+                    })
+                    .collect()
             })
-            .collect()
+            .collect();
+        out.into_iter().flatten().collect()
     }
 
     fn residuals(&self, runs: &Runs) -> Vec<f64> {
@@ -335,11 +389,21 @@ impl Problem<'_> {
             .collect()
     }
 
+    /// J at the scaled point `u`. A point outside the bounds costs J at
+    /// the nearest bound plus 10³ × its squared distance; a point whose
+    /// scenario or spec fails its check (for example a stiffness whose tyre
+    /// time constant m·v_min/C_α falls below dt_s), or whose run diverges,
+    /// is refused with [`REFUSED_COST`] and counted — Nelder–Mead then
+    /// shrinks away from it, and the calibration goes on.
     fn cost_of(&self, u: &[f64]) -> f64 {
         let out: f64 = u.iter().map(|x| (x - x.clamp(0.0, 1.0)).powi(2)).sum();
-        match self.runs(&self.values(u)) {
+        match self.runs(&self.values(u), false) {
             Ok(r) => self.residuals(&r).iter().map(|x| x * x).sum::<f64>() + 1e3 * out,
-            Err(_) => 1e12,
+            Err(_) => {
+                self.refused
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                REFUSED_COST
+            }
         }
     }
 }
@@ -355,11 +419,48 @@ impl CostFunction for ByRef<'_, '_> {
     }
 }
 
+/// The planned logs read again with `spec`, each cut where its plan ends:
+/// with the reference point estimated again if it is free (`moved`), else
+/// at `reference` (an `Unknown` point is estimated once, over the logs the
+/// caller chose; a new steering map does not move it).
+fn reread(
+    plans: &[LogPlan],
+    spec: &LogSpec,
+    reference: ReferenceEstimate,
+    moved: bool,
+) -> Result<Vec<MeasuredLog>> {
+    let paths: Vec<PathBuf> = plans.iter().map(|p| p.path.clone()).collect();
+    let (fresh, estimated) = prepare(&paths, spec)?;
+    let reference = if moved { estimated } else { reference };
+    fresh
+        .into_par_iter()
+        .zip(plans)
+        .map(|(mut p, old)| {
+            p.end_s = p.end_s.min(old.end_s);
+            p.steady_after_s = p.steady_after_s.min(old.steady_after_s);
+            load(&p, spec, reference)
+        })
+        .collect()
+}
+
 /// Calibrates on the logs at `paths`.
 pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
+    let (_, spec0) = c.apply(&c.start())?;
+    let (plans, reference) = prepare(paths, &spec0)?;
+    calibrate_plans(c, &plans, reference)
+}
+
+/// Calibrates on planned logs (`prepare`d with the starting spec, the
+/// reference point `reference`); a plan whose `end_s` was lowered fits
+/// only the log's first part (the validation report cuts long steady
+/// circles that way).
+pub fn calibrate_plans(
+    c: &Calibration,
+    plans: &[LogPlan],
+    reference: ReferenceEstimate,
+) -> Result<Calibrated> {
     let start = c.start();
     let (_, spec0) = c.apply(&start)?;
-    let (plans, reference) = prepare(paths, &spec0)?;
     let logs = plans
         .par_iter()
         .map(|p| load(p, &spec0, reference))
@@ -367,8 +468,10 @@ pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
     let problem = Problem {
         calibration: c,
         logs,
-        paths: paths.to_vec(),
+        plans: plans.to_vec(),
+        reference,
         evaluations: 0.into(),
+        refused: 0.into(),
     };
     let u0: Vec<f64> = c
         .file
@@ -398,37 +501,57 @@ pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
         .map_err(|e| Error::BadInput(format!("Nelder-Mead: {e}")))?;
     let u_best = result.state().get_best_param().cloned().unwrap_or(u0);
     let values = problem.values(&u_best);
-    let runs = problem.runs(&values)?;
+    let runs = problem.runs(&values, true)?;
     let r0 = problem.residuals(&runs);
     let cost: f64 = r0.iter().map(|x| x * x).sum();
-    // Jacobian of the residuals in the scaled parameters, forward differences.
+    // Jacobian of the residuals in the scaled parameters, one-sided
+    // differences: forward, or backward where the forward point is beyond
+    // a bound or refused by the checks. A parameter with neither side
+    // available gets no standard error (and neither do the others: the
+    // covariance needs the whole Jacobian).
     let n = values.len();
     let m = r0.len();
     let h = 1e-3;
     let mut jac = nalgebra::DMatrix::<f64>::zeros(m, n);
+    let mut complete = true;
     for j in 0..n {
-        let mut u = u_best.clone();
-        let step = if u[j] + h <= 1.0 { h } else { -h };
-        u[j] += step;
-        let r = problem.residuals(&problem.runs(&problem.values(&u))?);
-        for i in 0..m {
-            jac[(i, j)] = (r[i] - r0[i]) / step;
+        let column = [h, -h].into_iter().find_map(|step| {
+            let mut u = u_best.clone();
+            u[j] += step;
+            if !(0.0..=1.0).contains(&u[j]) {
+                return None;
+            }
+            let r = problem.residuals(&problem.runs(&problem.values(&u), false).ok()?);
+            Some(
+                r.iter()
+                    .zip(&r0)
+                    .map(|(a, b)| (a - b) / step)
+                    .collect::<Vec<_>>(),
+            )
+        });
+        match column {
+            Some(col) => {
+                for (i, d) in col.into_iter().enumerate() {
+                    jac[(i, j)] = d;
+                }
+            }
+            None => complete = false,
         }
     }
     let s2 = cost / (m.saturating_sub(n).max(1)) as f64;
-    let std_errors = match (jac.transpose() * &jac).try_inverse() {
-        Some(inv) => (0..n)
-            .map(|j| (s2 * inv[(j, j)]).max(0.0).sqrt() * (c.file.free[j].max - c.file.free[j].min))
-            .collect(),
-        None => vec![f64::NAN; n],
-    };
+    let inverse = complete
+        .then(|| (jac.transpose() * &jac).try_inverse())
+        .flatten();
+    let std_errors = (0..n)
+        .map(|j| {
+            inverse.as_ref().map(|inv| {
+                (s2 * inv[(j, j)]).max(0.0).sqrt() * (c.file.free[j].max - c.file.free[j].min)
+            })
+        })
+        .collect();
     let (_, spec) = c.apply(&values)?;
-    let logs = if c.moves_reference() {
-        let (plans, reference) = prepare(paths, &spec)?;
-        plans
-            .par_iter()
-            .map(|p| load(p, &spec, reference))
-            .collect::<Result<Vec<_>>>()?
+    let logs = if c.reads_logs() {
+        reread(plans, &spec, reference, c.moves_reference())?
     } else {
         problem.logs.clone()
     };
@@ -467,6 +590,7 @@ pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
         evaluations: problem
             .evaluations
             .load(std::sync::atomic::Ordering::Relaxed),
+        refused: problem.refused.load(std::sync::atomic::Ordering::Relaxed),
         fits,
         k,
         scenario_text,
@@ -525,17 +649,18 @@ pub fn write(out_dir: &Path, c: &Calibration, r: &Calibrated) -> Result<()> {
         .free
         .iter()
         .zip(r.values.iter().zip(&r.std_errors))
-        .map(|(f, (v, s))| vec![f.field.clone(), num(*v), num(*s), num(f.min), num(f.max)])
+        .map(|(f, (v, s))| vec![f.field.clone(), num(*v), opt(*s), num(f.min), num(f.max)])
         .collect();
     write_file_atomic(
         &out_dir.join("parameters.csv"),
         csv_text(&["field", "value", "std_error", "min", "max"], &prow).as_bytes(),
     )?;
     let mut md = format!(
-        "# Calibration of {}\n\nNelder–Mead (argmin) on {} logs, {} evaluations; error J = (1/N) Σ [w_p e_p² + w_r e_r² + w_v e_v² + w_h e_h²] from {:.6} to {:.6} (weights {:?}). Standard errors from the Jacobian of the residuals (Gauss–Newton; a lower bound where the model cannot follow the logs).\n\n",
+        "# Calibration of {}\n\nNelder–Mead (argmin) on {} logs, {} evaluations ({} candidates refused: their scenario failed its check or their run diverged); error J = (1/N) Σ [w_p e_p² + w_r e_r² + w_v e_v² + w_h e_h²] from {:.6} to {:.6} (weights {:?}). Standard errors from the Jacobian of the residuals (Gauss–Newton; a lower bound where the model cannot follow the logs).\n\n",
         c.scenario_path.display(),
         r.fits.len(),
         r.evaluations,
+        r.refused,
         r.cost_start,
         r.cost,
         c.file.weights

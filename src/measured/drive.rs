@@ -145,6 +145,42 @@ pub fn compare(sim: &Trace, log: &MeasuredLog, edge_s: f64) -> Mismatch {
     }
 }
 
+/// RMS yaw-rate error (deg/s) of the paper's model driven by the log's V
+/// and γ with α = k_α γ, β = k_β γ — eq. (1) for AS, (3), (5); with
+/// k = (0, 0) the ideal eq. (2)/(4)/(6) — against the log's yaw rate,
+/// away from the differentiator's edges as in [`compare`].
+pub fn model_yaw_rate_rms_degps(
+    geometry: &crate::kinematics::Geometry,
+    log: &MeasuredLog,
+    k: (f64, f64),
+    edge_s: f64,
+) -> f64 {
+    let (t0, t1) = match (log.samples.first(), log.samples.last()) {
+        (Some(a), Some(b)) => (a.sample.t_s + edge_s, b.sample.t_s - edge_s),
+        _ => return 0.0,
+    };
+    let (mut sum, mut n) = (0.0, 0usize);
+    for e in log
+        .samples
+        .iter()
+        .filter(|e| (t0..=t1).contains(&e.sample.t_s))
+    {
+        let kin = &e.sample.kin;
+        let u = crate::kinematics::SlipInputs {
+            v_mps: kin.v_mps,
+            gamma_rad: kin.gamma_rad,
+            gamma_rate_radps: kin.gamma_rate_radps,
+            alpha_rad: k.0 * kin.gamma_rad,
+            beta_rad: k.1 * kin.gamma_rad,
+        };
+        if let Ok(r) = crate::kinematics::slip_rates(geometry, &Default::default(), &u) {
+            sum += (r.theta_radps - kin.yaw_rate_radps).to_degrees().powi(2);
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64).sqrt()
+}
+
 /// RMS of a model's error along the log (m).
 pub fn rms(errors: &[f64]) -> f64 {
     (errors.iter().map(|e| e * e).sum::<f64>() / errors.len().max(1) as f64).sqrt()

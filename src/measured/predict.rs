@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use super::drive::{compare, driven, rms};
-use super::{load, prepare};
+use super::drive::{compare, driven, model_yaw_rate_rms_degps, rms};
+use super::{load, prepare, LogPlan, ReferenceEstimate};
 use crate::format::{csv_text, num, opt};
 use crate::log::LogSpec;
 use crate::pipeline::simulate;
@@ -32,16 +32,22 @@ pub struct Prediction {
     pub kinematic_rms_path_error_m: f64,
     /// RMS error of the percentage model (m); `None` if the scenario gives no k.
     pub percentage_rms_path_error_m: Option<f64>,
+    /// RMS yaw-rate error of ideal dead reckoning (deg/s).
+    pub kinematic_rms_yaw_rate_error_degps: f64,
+    /// RMS yaw-rate error of the percentage model (deg/s).
+    pub percentage_rms_yaw_rate_error_degps: Option<f64>,
 }
 
 /// The columns of prediction_summary.csv.
-pub const COLUMNS: [&str; 6] = [
+pub const COLUMNS: [&str; 8] = [
     "log",
     "rms_path_error_m",
     "final_path_error_m",
     "rms_yaw_rate_error_degps",
     "kinematic_rms_path_error_m",
     "percentage_rms_path_error_m",
+    "kinematic_rms_yaw_rate_error_degps",
+    "percentage_rms_yaw_rate_error_degps",
 ];
 
 impl Prediction {
@@ -54,6 +60,8 @@ impl Prediction {
             num(self.rms_yaw_rate_error_degps),
             num(self.kinematic_rms_path_error_m),
             opt(self.percentage_rms_path_error_m),
+            num(self.kinematic_rms_yaw_rate_error_degps),
+            opt(self.percentage_rms_yaw_rate_error_degps),
         ]
     }
 }
@@ -61,6 +69,17 @@ impl Prediction {
 /// Predicts every log (in parallel) with `scenario` read by `spec`.
 pub fn predict(scenario: &Scenario, paths: &[PathBuf], spec: &LogSpec) -> Result<Vec<Prediction>> {
     let (plans, reference) = prepare(paths, spec)?;
+    predict_plans(scenario, &plans, spec, reference)
+}
+
+/// Predicts planned logs, their pose at `reference` (one estimated over
+/// other logs, such as the calibration's).
+pub fn predict_plans(
+    scenario: &Scenario,
+    plans: &[LogPlan],
+    spec: &LogSpec,
+    reference: ReferenceEstimate,
+) -> Result<Vec<Prediction>> {
     let a = scenario.analysis();
     let geometry = spec.geometry();
     plans
@@ -88,6 +107,20 @@ pub fn predict(scenario: &Scenario, paths: &[PathBuf], spec: &LogSpec) -> Result
                 percentage_rms_path_error_m: (k_a.is_some() || k_b.is_some())
                     .then(|| models.paths.percentage.as_ref().map(|p| rms(&p.error_m)))
                     .flatten(),
+                kinematic_rms_yaw_rate_error_degps: model_yaw_rate_rms_degps(
+                    &geometry,
+                    &log,
+                    (0.0, 0.0),
+                    spec.edge_s(),
+                ),
+                percentage_rms_yaw_rate_error_degps: (k_a.is_some() || k_b.is_some()).then(|| {
+                    model_yaw_rate_rms_degps(
+                        &geometry,
+                        &log,
+                        (k_a.unwrap_or(0.0), k_b.unwrap_or(0.0)),
+                        spec.edge_s(),
+                    )
+                }),
             })
         })
         .collect()

@@ -6,6 +6,7 @@
 //! so a test can check that the committed reports still match the code.
 
 pub mod lhd;
+pub mod measured;
 pub mod paper;
 pub mod physics;
 pub mod ranking;
@@ -99,13 +100,14 @@ pub fn mean_cv(values: &[f64]) -> (f64, f64) {
 }
 
 /// The reports, in the order they are made, by file stem.
-pub const REPORTS: [&str; 6] = [
+pub const REPORTS: [&str; 7] = [
     "paper",
     "physics_vs_theory",
     "kinematic_replay",
     "slip_percentage",
     "geometry_ranking",
     "lhd_slip",
+    "measured_vehicle",
 ];
 
 /// Runs every report and writes them to `dir`; returns the files written.
@@ -129,6 +131,7 @@ pub fn validate_watched(
             "kinematic_replay" => replay::report(scenarios_dir, size)?,
             "slip_percentage" => slip::report(scenarios_dir, size)?,
             "lhd_slip" => lhd::report(scenarios_dir, size)?,
+            "measured_vehicle" => measured::report(scenarios_dir, size)?,
             _ => ranking::report(scenarios_dir, size)?,
         };
         out.push(report.write(dir)?);
