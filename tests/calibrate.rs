@@ -61,18 +61,17 @@ fn log_of(trace: &str) -> String {
 /// speed closely (a 1 rad/s speed loop lagging it by 2.5 cm/s) and before
 /// the differentiator's edge rows were left out of the rates, the rear
 /// stiffness alone came back 8.6 % low. Bound 5 %, 3.3× the larger error.
-#[test]
-fn calibrate_recovers_a_known_stiffness() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
+/// Writes `d/base.ron` (the §5.2 Ackermann turn, `duration` s long) and a
+/// 30 Hz log of it at each speed; returns the logs.
+fn circle_logs(d: &Path, duration: &str, speeds: &[&str]) -> Vec<std::path::PathBuf> {
     let base = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron"),
     )
     .unwrap()
-    .replace("duration_s: 18.85", "duration_s: 8.0");
+    .replace("duration_s: 18.85", &format!("duration_s: {duration}"));
     std::fs::write(d.join("base.ron"), &base).unwrap();
     let mut logs = Vec::new();
-    for v in ["1.5", "2.5"] {
+    for v in speeds {
         let name = format!("circle_{}", v.replace('.', "_"));
         let text = base
             .replace("speed: Constant(1.0)", &format!("speed: Constant({v})"))
@@ -95,6 +94,14 @@ fn calibrate_recovers_a_known_stiffness() {
         logs.push(log);
     }
     std::fs::write(d.join("spec.ron"), SPEC).unwrap();
+    logs
+}
+
+#[test]
+fn calibrate_recovers_a_known_stiffness() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let logs = circle_logs(d, "8.0", &["1.5", "2.5"]);
     std::fs::write(
         d.join("calib.ron"),
         "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 4000.0), (field: \"vehicle.front_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 12000.0)], max_evaluations: 200)",
@@ -159,4 +166,48 @@ fn calibrate_recovers_a_known_stiffness() {
     let p = std::fs::read_to_string(d.join("pred/prediction_summary.csv")).unwrap();
     eprintln!("{p}");
     assert_eq!(p.lines().count(), 3);
+}
+
+/// A candidate whose scenario fails its check must be refused inside the
+/// objective, not end the calibration: the rear stiffness is free up to
+/// 10⁷ N/rad, where the tyre time constant m·v_min/C_α of the §5.2 car
+/// (400 kg) falls far below dt_s = 0.001 and the scenario check fails. The
+/// first simplex already steps to 2·10⁶ N/rad (refused); the calibration
+/// must finish, say how many candidates it refused, and land on a point
+/// that passes the check.
+#[test]
+fn candidates_that_fail_the_check_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let logs = circle_logs(d, "3.0", &["2.5"]);
+    std::fs::write(
+        d.join("calib.ron"),
+        "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 1e7, start: 4000.0)], max_evaluations: 15)",
+    )
+    .unwrap();
+    let out = d.join("cal");
+    let run = cosim()
+        .arg("calibrate")
+        .arg(d.join("calib.ron"))
+        .arg("--logs")
+        .args(&logs)
+        .arg("--spec")
+        .arg(d.join("spec.ron"))
+        .arg("-o")
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8_lossy(&run.get_output().stdout).to_string();
+    let refused: u64 = stdout
+        .split(" evaluations (")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no refusal count in {stdout}"));
+    assert!(refused >= 1, "{stdout}");
+    cosim()
+        .arg("check")
+        .arg(out.join("calibrated.ron"))
+        .assert()
+        .success();
 }

@@ -121,7 +121,10 @@ pub struct CalibrationFile {
     /// Weights of the error.
     #[serde(default)]
     pub weights: Weights,
-    /// Most evaluations of the error (each runs every log), default 150.
+    /// Most Nelder–Mead iterations, default 150. Each iteration evaluates
+    /// the error (every log) once to n + 2 times; the count of evaluations
+    /// is reported (on the §5.2 circles 95 for 2 parameters, on the Hunter
+    /// circles 115 for 3 parameters in 60 iterations).
     #[serde(default = "evaluations")]
     pub max_evaluations: u64,
 }

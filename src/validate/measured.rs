@@ -8,11 +8,13 @@
 //! and scored on others; (d) how much of the apparent slip is kinematic.
 //!
 //! The log analysis ((b)–(d)) reads each log once and is the same at both
-//! sizes; so is the calibration of (a), which is the report's main cost
-//! (each evaluation simulates the five circles at the slaloms' throttle,
-//! cut to their first [`CUT_S`] s, in rapier batches on all cores). The
-//! full size adds the calibrated simulator's prediction of the other 20
-//! circles (out of sample in speed), which carries no key.
+//! sizes; so is the anchor calibration of (a) (the steering gain alone on
+//! the five circles at the slaloms' throttle, cut to their first
+//! [`ANCHOR_CUT_S`] s) and its slalom prediction, which give the keys. The
+//! full size adds the calibration of all three free fields (cut to
+//! [`CUT_S`] s; the report's main cost, each evaluation in rapier batches
+//! on all cores) and its prediction of the slaloms and of the other 20
+//! circles (out of sample in speed), which carry no key.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -25,7 +27,7 @@ use crate::error::IoContext;
 use crate::format::{csv_text, fixed, fixed_opt, md_table};
 use crate::kinematics::{per_general, Geometry};
 use crate::log::LogSpec;
-use crate::measured::calibrate::{calibrate_plans, load_calibration, Calibrated};
+use crate::measured::calibrate::{calibrate_plans, load_calibration, Calibrated, Calibration};
 use crate::measured::predict::{predict_plans, Prediction};
 use crate::measured::{load, prepare, LogPlan, ReferenceEstimate};
 use crate::report::plot::{Chart, Series};
@@ -37,8 +39,21 @@ use crate::Result;
 /// calibration costs a third of the full 90 s logs.
 pub const CUT_S: f64 = 30.0;
 
-/// Evaluations of the calibration's error (Nelder–Mead, three parameters).
+/// Nelder–Mead iterations of the calibration (three parameters; about two
+/// evaluations each).
 pub const EVALUATIONS: u64 = 60;
+
+/// The anchor calibration that both sizes run (and whose figures are the
+/// keys of (a)): the steering gain alone, the stiffness at the file's
+/// starting values, on the same circles cut to their first
+/// [`ANCHOR_CUT_S`] s, in [`ANCHOR_ITERATIONS`] iterations.
+pub const ANCHOR_CUT_S: f64 = 15.0;
+
+/// Nelder–Mead iterations of the anchor calibration.
+pub const ANCHOR_ITERATIONS: u64 = 25;
+
+/// The free field of the anchor calibration.
+pub const ANCHOR_FIELD: &str = "log.steering.gain";
 
 /// The throttle of the slaloms, and of the circles the simulator is
 /// calibrated on.
@@ -429,9 +444,9 @@ fn section_d(
     rep.keys.push(("reference_x_m".into(), reference.x_m));
     rep.keys.push(("wheelbase_ratio_mean".into(), lm));
     rep.keys.push(("steering_gain_mean".into(), gm));
-    let _ = writeln!(findings, "- **(d) Most of the apparent slip at low speed is kinematic.** Extrapolated to V = 0 along each γ (a line through the 5 throttles), the PER is {:.3} to {:.3} for γ = 6–30°, at a_y down to {:.4} g where no tyre slips: the circles are wider than L / tan γ without lateral force. As a wheelbase that part is L′ = {:.3} L (CV {:.1} % over γ); as a steering gain, g = {:.3} (CV {:.1} % over γ, falling from {:.3} at 6° to {:.3} at 30°) — the wheelbase reading fits the 5 angles {}. It is not the reference point: the pose is the rear-axle midpoint to {:.3} m (estimated from {} samples below 0.01 g), and an offset d changes the rear-axle radius by d²/2R, under 0.1 %. It is not a steering offset, which would add δ/γ (5× more at 6° than at 30°). The rest grows linearly with speed, {:.3} to {:.3} per m/s, and k_β follows V better than V² (R² {:.3}–{:.3} against {:.3}–{:.3}): a side force following the lateral slip *velocity* (a damper, as a game-engine wheel collider makes it) gives α, β ∝ m a_y / (c V) ∝ V, while a tyre with a cornering stiffness gives ∝ a_y ∝ V².",
+    let _ = writeln!(findings, "- **(d) Most of the apparent slip at low speed is kinematic.** Extrapolated to V = 0 along each γ (a line through the 5 throttles), the PER is {:.3} to {:.3} for γ = 6–30°, at a_y down to {:.4} g where no tyre slips: the circles are wider than L / tan γ without lateral force. As a wheelbase that part is L′ = {:.3} L (CV {:.1} % over γ); as a steering gain, g = {:.3} (CV {:.1} % over γ, {:.3} at 6° and {:.3} at 30°) — {}. Both readings are nearly the same for every γ, and so is the part ∝ V (slip ∝ a_y / V ∝ V γ, so k = slip / γ ∝ V at every γ): that is why, at each throttle, the circles are wider than L / tan γ by nearly the same fraction for every γ. It is not the reference point: the pose is the rear-axle midpoint to {:.3} m (estimated from {} samples below 0.01 g), and an offset d changes the rear-axle radius by d²/2R, under 0.1 %. It is not a steering offset, which would add δ/γ (5× more at 6° than at 30°). The rest grows linearly with speed, {:.3} to {:.3} per m/s, and k_β follows V better than V² (R² {:.3}–{:.3} against {:.3}–{:.3}): a side force following the lateral slip *velocity* (a damper, as a game-engine wheel collider makes it) gives α, β ∝ m a_y / (c V) ∝ V, while a tyre with a cornering stiffness gives ∝ a_y ∝ V².",
         mn(&p0s), mx(&p0s), slowest / 9.81, lm, 100.0 * lcv, gm, 100.0 * gcv, gs[0], gs[gs.len() - 1],
-        if lcv < gcv { "better" } else { "worse" },
+        if gcv < lcv { "the steering gain is the more constant reading" } else { "the wheelbase is the more constant reading" },
         reference.x_m, reference.samples, mn(&p1s), mx(&p1s), mn(&r2v), mx(&r2v), mn(&r2v2), mx(&r2v2));
     let _ = writeln!(body, "## (d) Kinematic or tyre slip\n");
     let _ = writeln!(body, "Per γ, the PER of the 5 throttles fitted as PER = PER₀ + c V (least squares). PER₀ read as a wheelbase: L′/L = 1 − PER₀ (the same at every γ); as a steering gain: g = atan(tan γ / (1 − PER₀)) / γ. The R² columns compare k_β linear in V with k_β linear in V².\n");
@@ -530,6 +545,151 @@ fn section_c(
     let _ = writeln!(body, "\nData: `measured_vehicle/predictors.csv`.\n");
 }
 
+/// A calibration and the slaloms predicted with its result.
+struct Fitted {
+    cal: Calibrated,
+    scenario: crate::scenario::Scenario,
+    spec: LogSpec,
+    slaloms: Vec<Prediction>,
+}
+
+/// Calibrates `c` on `plans` cut to `cut_s` and predicts the slaloms.
+fn fit_and_predict(
+    c: &Calibration,
+    plans: &[LogPlan],
+    cut_s: f64,
+    slaloms: &[LogPlan],
+    spec_path: &Path,
+    reference: ReferenceEstimate,
+) -> Result<Fitted> {
+    let cut: Vec<LogPlan> = plans
+        .iter()
+        .map(|p| {
+            let mut p = p.clone();
+            p.end_s = p.end_s.min(cut_s);
+            p.steady_after_s = p.steady_after_s.min(p.end_s);
+            p
+        })
+        .collect();
+    let cal = calibrate_plans(c, &cut, reference)?;
+    let scenario = crate::scenario::parse(&cal.scenario_text)
+        .map_err(|e| crate::Error::BadInput(format!("calibrated scenario: {e}")))?;
+    let spec = crate::log::spec::parse_spec(&cal.spec_text, spec_path)?;
+    let slaloms = predict_plans(&scenario, slaloms, &spec, reference)?;
+    Ok(Fitted {
+        cal,
+        scenario,
+        spec,
+        slaloms,
+    })
+}
+
+fn mean_of(set: &[Prediction], f: impl Fn(&Prediction) -> f64) -> f64 {
+    set.iter().map(f).sum::<f64>() / set.len().max(1) as f64
+}
+
+/// "value ± σ" of a fitted field, or "—" where it is not free.
+fn describe(c: &Calibration, cal: &Calibrated, field: &str, unit: &str) -> String {
+    c.file
+        .free
+        .iter()
+        .position(|f| f.field == field)
+        .map_or("—".to_string(), |i| match cal.std_errors[i] {
+            Some(s) => format!("{:.3} ± {s:.1e}{unit}", cal.values[i]),
+            None => format!("{:.3}{unit}", cal.values[i]),
+        })
+}
+
+fn parameter_rows(c: &Calibration, cal: &Calibrated) -> Vec<Vec<String>> {
+    c.file
+        .free
+        .iter()
+        .zip(cal.values.iter().zip(&cal.std_errors))
+        .map(|(f, (v, s))| {
+            vec![
+                f.field.clone(),
+                format!("{v:.4}"),
+                s.map_or("—".into(), |s| format!("{s:.2e}")),
+                format!("{} – {}", f.min, f.max),
+            ]
+        })
+        .collect()
+}
+
+fn fit_rows(cal: &Calibrated) -> Vec<Vec<String>> {
+    cal.fits
+        .iter()
+        .map(|(n, m, pm, ps)| {
+            vec![
+                n.clone(),
+                fixed(m.rms_path_m, 3),
+                fixed(m.rms_yaw_rate_degps, 2),
+                fixed(m.rms_heading_deg, 2),
+                fixed_opt(*pm, 4),
+                fixed_opt(*ps, 4),
+            ]
+        })
+        .collect()
+}
+
+const FIT_HEADER: [&str; 6] = [
+    "calibration log",
+    "rms path (m)",
+    "rms yaw rate (°/s)",
+    "rms heading (°)",
+    "PER measured",
+    "PER simulated",
+];
+
+const SLALOM_HEADER: [&str; 9] = [
+    "log",
+    "sim_rms_path_error_m",
+    "sim_rms_yaw_rate_error_degps",
+    "uncalibrated_sim_rms_path_error_m",
+    "kinematic_rms_path_error_m",
+    "kinematic_rms_yaw_rate_error_degps",
+    "kinematic_calibrated_gain_rms_path_error_m",
+    "percentage_rms_path_error_m",
+    "percentage_rms_yaw_rate_error_degps",
+];
+
+fn slalom_rows(f: &Fitted, raw: &[Prediction]) -> Vec<Vec<String>> {
+    f.slaloms
+        .iter()
+        .zip(raw)
+        .map(|(c, u)| {
+            vec![
+                c.log.clone(),
+                fixed(c.rms_path_error_m, 3),
+                fixed(c.rms_yaw_rate_error_degps, 2),
+                fixed(u.rms_path_error_m, 3),
+                fixed(u.kinematic_rms_path_error_m, 3),
+                fixed(u.kinematic_rms_yaw_rate_error_degps, 2),
+                fixed(c.kinematic_rms_path_error_m, 3),
+                fixed_opt(c.percentage_rms_path_error_m, 3),
+                fixed_opt(c.percentage_rms_yaw_rate_error_degps, 2),
+            ]
+        })
+        .collect()
+}
+
+/// One sentence on a calibration's slalom prediction.
+fn slalom_sentence(f: &Fitted, raw: &[Prediction]) -> String {
+    format!(
+        "{:.3} m RMS path error and {:.2} °/s RMS yaw rate (mean over the slaloms), against {:.3} m for the uncalibrated vehicle, {:.3} m and {:.2} °/s for the paper's ideal model with the logged steering, {:.3} m with the calibrated steering gain, and {:.3} m, {:.2} °/s for the percentage model (k_α = {}, k_β = {}, fitted on the calibration circles)",
+        mean_of(&f.slaloms, |p| p.rms_path_error_m),
+        mean_of(&f.slaloms, |p| p.rms_yaw_rate_error_degps),
+        mean_of(raw, |p| p.rms_path_error_m),
+        mean_of(raw, |p| p.kinematic_rms_path_error_m),
+        mean_of(raw, |p| p.kinematic_rms_yaw_rate_error_degps),
+        mean_of(&f.slaloms, |p| p.kinematic_rms_path_error_m),
+        mean_of(&f.slaloms, |p| p.percentage_rms_path_error_m.unwrap_or(0.0)),
+        mean_of(&f.slaloms, |p| p.percentage_rms_yaw_rate_error_degps.unwrap_or(0.0)),
+        f.cal.k.map_or("—".into(), |k| format!("{:.4}", k.0)),
+        f.cal.k.map_or("—".into(), |k| format!("{:.4}", k.1)),
+    )
+}
+
 #[allow(clippy::too_many_arguments)]
 fn section_a(
     calib_path: &Path,
@@ -543,184 +703,130 @@ fn section_a(
     findings: &mut String,
     body: &mut String,
 ) -> Result<()> {
-    let mut c = load_calibration(calib_path, spec_path)?;
-    c.file.max_evaluations = EVALUATIONS;
+    let c = load_calibration(calib_path, spec_path)?;
     let at_throttle =
         |p: &LogPlan| throttle_of(&p.name).is_some_and(|t| (t - CALIBRATION_THROTTLE).abs() < 1e-6);
-    let cal_plans: Vec<LogPlan> = plans
-        .iter()
-        .filter(|p| at_throttle(p))
-        .map(|p| {
-            let mut p = p.clone();
-            p.end_s = p.end_s.min(CUT_S);
-            p.steady_after_s = p.steady_after_s.min(p.end_s);
-            p
-        })
-        .collect();
-    let cal: Calibrated = calibrate_plans(&c, &cal_plans, reference)?;
-    let scenario = crate::scenario::parse(&cal.scenario_text)
-        .map_err(|e| crate::Error::BadInput(format!("calibrated scenario: {e}")))?;
-    let cal_spec = crate::log::spec::parse_spec(&cal.spec_text, spec_path)?;
-    let base = crate::scenario::load(&c.scenario_path)?;
+    let cal_plans: Vec<LogPlan> = plans.iter().filter(|p| at_throttle(p)).cloned().collect();
     let (slalom_plans, _) = prepare(slalom_paths, spec)?;
-    let calibrated = predict_plans(&scenario, &slalom_plans, &cal_spec, reference)?;
-    let uncalibrated = predict_plans(&base, &slalom_plans, spec, reference)?;
-    let header = [
-        "log",
-        "sim_rms_path_error_m",
-        "sim_rms_yaw_rate_error_degps",
-        "uncalibrated_sim_rms_path_error_m",
-        "kinematic_rms_path_error_m",
-        "kinematic_rms_yaw_rate_error_degps",
-        "kinematic_calibrated_gain_rms_path_error_m",
-        "percentage_rms_path_error_m",
-        "percentage_rms_yaw_rate_error_degps",
-    ];
-    let row = |c: &Prediction, u: &Prediction| {
-        vec![
-            c.log.clone(),
-            fixed(c.rms_path_error_m, 3),
-            fixed(c.rms_yaw_rate_error_degps, 2),
-            fixed(u.rms_path_error_m, 3),
-            fixed(u.kinematic_rms_path_error_m, 3),
-            fixed(u.kinematic_rms_yaw_rate_error_degps, 2),
-            fixed(c.kinematic_rms_path_error_m, 3),
-            fixed_opt(c.percentage_rms_path_error_m, 3),
-            fixed_opt(c.percentage_rms_yaw_rate_error_degps, 2),
-        ]
-    };
-    let rows: Vec<Vec<String>> = calibrated
-        .iter()
-        .zip(&uncalibrated)
-        .map(|(c, u)| row(c, u))
-        .collect();
-    rep.files
-        .push(("slaloms.csv".into(), csv_text(&header, &rows)));
-    let mean = |f: &dyn Fn(&Prediction) -> f64, set: &[Prediction]| {
-        set.iter().map(f).sum::<f64>() / set.len().max(1) as f64
-    };
-    let sim = mean(&|p| p.rms_path_error_m, &calibrated);
-    let sim_yaw = mean(&|p| p.rms_yaw_rate_error_degps, &calibrated);
-    let raw = mean(&|p| p.rms_path_error_m, &uncalibrated);
-    let kin = mean(&|p| p.kinematic_rms_path_error_m, &uncalibrated);
-    let kin_yaw = mean(&|p| p.kinematic_rms_yaw_rate_error_degps, &uncalibrated);
-    let kin_gain = mean(&|p| p.kinematic_rms_path_error_m, &calibrated);
-    let pct = mean(
-        &|p| p.percentage_rms_path_error_m.unwrap_or(0.0),
-        &calibrated,
-    );
-    let pct_yaw = mean(
-        &|p| p.percentage_rms_yaw_rate_error_degps.unwrap_or(0.0),
-        &calibrated,
-    );
+    let base = crate::scenario::load(&c.scenario_path)?;
+    let raw = predict_plans(&base, &slalom_plans, spec, reference)?;
+    // The anchor, at both sizes.
+    let mut anchor = c.clone();
+    anchor.file.free.retain(|f| f.field == ANCHOR_FIELD);
+    anchor.file.max_evaluations = ANCHOR_ITERATIONS;
+    let a = fit_and_predict(
+        &anchor,
+        &cal_plans,
+        ANCHOR_CUT_S,
+        &slalom_plans,
+        spec_path,
+        reference,
+    )?;
     for (k, v) in [
-        ("slalom_sim_rms_path_error_m", sim),
-        ("slalom_sim_rms_yaw_rate_error_degps", sim_yaw),
-        ("slalom_kinematic_rms_path_error_m", kin),
-        ("slalom_percentage_rms_path_error_m", pct),
-        ("calibration_cost", cal.cost),
+        ("anchor_steering_gain", a.cal.values[0]),
+        ("anchor_cost", a.cal.cost),
+        (
+            "anchor_slalom_sim_rms_path_error_m",
+            mean_of(&a.slaloms, |p| p.rms_path_error_m),
+        ),
+        (
+            "anchor_slalom_sim_rms_yaw_rate_error_degps",
+            mean_of(&a.slaloms, |p| p.rms_yaw_rate_error_degps),
+        ),
+        (
+            "slalom_kinematic_rms_path_error_m",
+            mean_of(&raw, |p| p.kinematic_rms_path_error_m),
+        ),
+        (
+            "anchor_slalom_percentage_rms_path_error_m",
+            mean_of(&a.slaloms, |p| p.percentage_rms_path_error_m.unwrap_or(0.0)),
+        ),
     ] {
         rep.keys.push((k.into(), v));
     }
-    let prow: Vec<Vec<String>> = c
-        .file
-        .free
-        .iter()
-        .zip(cal.values.iter().zip(&cal.std_errors))
-        .map(|(f, (v, s))| {
-            rep.keys.push((format!("calibrated_{}", f.field), *v));
-            vec![
-                f.field.clone(),
-                format!("{v:.4}"),
-                s.map_or("—".into(), |s| format!("{s:.2e}")),
-                format!("{} – {}", f.min, f.max),
-            ]
-        })
-        .collect();
-    let fit_rows: Vec<Vec<String>> = cal
-        .fits
-        .iter()
-        .map(|(n, m, pm, ps)| {
-            vec![
-                n.clone(),
-                fixed(m.rms_path_m, 3),
-                fixed(m.rms_yaw_rate_degps, 2),
-                fixed(m.rms_heading_deg, 2),
-                fixed_opt(*pm, 4),
-                fixed_opt(*ps, 4),
-            ]
-        })
-        .collect();
-    let value = |field: &str| {
-        c.file
-            .free
-            .iter()
-            .position(|f| f.field == field)
-            .map(|i| (cal.values[i], cal.std_errors[i]))
-    };
-    let describe = |field: &str, unit: &str| {
-        value(field).map_or("—".to_string(), |(v, s)| match s {
-            Some(s) => format!("{v:.3} ± {s:.2}{unit}"),
-            None => format!("{v:.3}{unit}"),
-        })
-    };
-    let _ = writeln!(findings, "- **(a) Calibrated on the 5 circles at throttle {CALIBRATION_THROTTLE} (first {CUT_S:.0} s each), the simulator predicts the 5 slaloms (same throttle, not seen) to {sim:.3} m RMS path error and {sim_yaw:.2} °/s RMS yaw rate** (mean over the slaloms), against {raw:.3} m for the uncalibrated vehicle, {kin:.3} m and {kin_yaw:.2} °/s for the paper's ideal model with the logged steering, {kin_gain:.3} m for the ideal model with the calibrated steering gain, and {pct:.3} m, {pct_yaw:.2} °/s for the percentage model with k fitted on the calibration circles (k_α = {}, k_β = {}). Fitted: steering gain {}, C_f = {}, C_r = {} ({} evaluations, {} refused by the scenario checks, J {:.3} → {:.3}). The σ are Gauss–Newton lower bounds.",
-        cal.k.map_or("—".into(), |k| format!("{:.4}", k.0)),
-        cal.k.map_or("—".into(), |k| format!("{:.4}", k.1)),
-        describe("log.steering.gain", ""),
-        describe("vehicle.front_tyre.cornering_stiffness_n_per_rad", " N/rad"),
-        describe("vehicle.rear_tyre.cornering_stiffness_n_per_rad", " N/rad"),
-        cal.evaluations, cal.refused, cal.cost_start, cal.cost);
     let _ = writeln!(
         body,
         "## (a) Calibration on circles, prediction of slaloms\n"
     );
-    let _ = writeln!(body, "`cosim calibrate` with `scenarios/logs/hunter_se_calibrate.ron` (free: both axles' stiffness and the steering gain; {EVALUATIONS} evaluations here) on the circles at throttle {CALIBRATION_THROTTLE}, each cut to its first {CUT_S:.0} s; then `cosim predict` with the calibrated scenario and spec on the slaloms. The paper's models are driven by the log's V and γ: ideal dead reckoning eq. (2) (with the logged gain 1, and with the calibrated gain), the percentage model eq. (1) with k over the calibration circles' steady parts.\n");
-    body.push_str(&md_table(&["field", "value", "σ", "bounds"], &prow));
-    let _ = writeln!(body);
+    let _ = writeln!(body, "`cosim calibrate` with `scenarios/logs/hunter_se_calibrate.ron` on the 5 circles at throttle {CALIBRATION_THROTTLE} (the slaloms' throttle), each cut to its first seconds, through the library (`measured::calibrate::calibrate_plans`, the reference point estimated over all 25 circles); then `cosim predict` (`predict_plans`) with the calibrated scenario and spec on the slaloms, which the calibration has not seen. The paper's models are driven by the log's V and γ: ideal dead reckoning eq. (2) (with the logged gain 1, and with the calibrated gain), the percentage model eq. (1) with k over the calibration circles' steady parts. Nelder–Mead's σ are Gauss–Newton lower bounds.\n");
+    let _ = writeln!(body, "**Anchor** (both sizes; its figures are the keys): the steering gain alone, {ANCHOR_ITERATIONS} iterations ({} evaluations), first {ANCHOR_CUT_S:.0} s, C_f and C_r at the file's starting values.\n", a.cal.evaluations);
     body.push_str(&md_table(
-        &[
-            "calibration log",
-            "rms path (m)",
-            "rms yaw rate (°/s)",
-            "rms heading (°)",
-            "PER measured",
-            "PER simulated",
-        ],
-        &fit_rows,
+        &["field", "value", "σ", "bounds"],
+        &parameter_rows(&anchor, &a.cal),
     ));
-    let _ = writeln!(body, "\nSlaloms (out of sample):\n");
-    body.push_str(&md_table(&header, &rows));
-    let _ = writeln!(body, "\nData: `measured_vehicle/slaloms.csv`.\n");
-    if size == Size::Full {
-        let others: Vec<LogPlan> = plans.iter().filter(|p| !at_throttle(p)).cloned().collect();
-        let out = predict_plans(&scenario, &others, &cal_spec, reference)?;
-        let header = [
-            "log",
-            "sim_rms_path_error_m",
-            "sim_rms_yaw_rate_error_degps",
-            "kinematic_calibrated_gain_rms_path_error_m",
-            "percentage_rms_path_error_m",
-        ];
-        let rows: Vec<Vec<String>> = out
-            .iter()
-            .map(|p| {
-                vec![
-                    p.log.clone(),
-                    fixed(p.rms_path_error_m, 3),
-                    fixed(p.rms_yaw_rate_error_degps, 2),
-                    fixed(p.kinematic_rms_path_error_m, 3),
-                    fixed_opt(p.percentage_rms_path_error_m, 3),
-                ]
-            })
-            .collect();
-        let yaw: Vec<f64> = out.iter().map(|p| p.rms_yaw_rate_error_degps).collect();
-        let _ = writeln!(findings, "- Across speed (the 20 circles at the other throttles, full 90 s, out of sample) the same calibration gives {:.2}–{:.2} °/s RMS yaw-rate error: one linear tyre cannot carry slip that grows as V rather than V² (d).", yaw.iter().copied().fold(f64::INFINITY, f64::min), yaw.iter().copied().fold(0.0, f64::max));
-        rep.files
-            .push(("other_circles.csv".into(), csv_text(&header, &rows)));
-        let _ = writeln!(body, "The calibrated simulator on the circles at the other throttles (full length; full-size report only):\n");
-        body.push_str(&md_table(&header, &rows));
-        let _ = writeln!(body, "\nData: `measured_vehicle/other_circles.csv`.\n");
+    let _ = writeln!(body);
+    body.push_str(&md_table(&SLALOM_HEADER, &slalom_rows(&a, &raw)));
+    rep.files.push((
+        "slaloms_anchor.csv".into(),
+        csv_text(&SLALOM_HEADER, &slalom_rows(&a, &raw)),
+    ));
+    let _ = writeln!(body, "\nData: `measured_vehicle/slaloms_anchor.csv`.\n");
+    let anchor_line = format!(
+        "- **(a) The steering gain alone, calibrated on the 5 circles at throttle {CALIBRATION_THROTTLE} (first {ANCHOR_CUT_S:.0} s each), is g = {}**: with the file's stiff tyres (C_f = 990, C_r = 660 N/rad) the gain takes up all the apparent slip at this speed, the kinematic g ≈ 0.88 of (d) and the part ∝ V. With it the simulator predicts the 5 slaloms (same throttle, not seen) to {}.",
+        describe(&anchor, &a.cal, ANCHOR_FIELD, ""),
+        slalom_sentence(&a, &raw)
+    );
+    let _ = writeln!(findings, "{anchor_line}");
+    if size == Size::Quick {
+        return Ok(());
     }
+    let mut full = c.clone();
+    full.file.max_evaluations = EVALUATIONS;
+    let f = fit_and_predict(
+        &full,
+        &cal_plans,
+        CUT_S,
+        &slalom_plans,
+        spec_path,
+        reference,
+    )?;
+    let _ = writeln!(findings, "- With both axles' stiffness free as well (first {CUT_S:.0} s, {EVALUATIONS} iterations, {} evaluations, {} refused by the scenario checks, J {:.3} → {:.3}; full size only): steering gain {}, C_f = {}, C_r = {}; the slaloms to {}.",
+        f.cal.evaluations, f.cal.refused, f.cal.cost_start, f.cal.cost,
+        describe(&full, &f.cal, "log.steering.gain", ""),
+        describe(&full, &f.cal, "vehicle.front_tyre.cornering_stiffness_n_per_rad", " N/rad"),
+        describe(&full, &f.cal, "vehicle.rear_tyre.cornering_stiffness_n_per_rad", " N/rad"),
+        slalom_sentence(&f, &raw));
+    let _ = writeln!(body, "**Full calibration** (full size only): both stiffnesses and the steering gain, {EVALUATIONS} iterations ({} evaluations, {} refused), first {CUT_S:.0} s, J {:.3} → {:.3}.\n", f.cal.evaluations, f.cal.refused, f.cal.cost_start, f.cal.cost);
+    body.push_str(&md_table(
+        &["field", "value", "σ", "bounds"],
+        &parameter_rows(&full, &f.cal),
+    ));
+    let _ = writeln!(body);
+    body.push_str(&md_table(&FIT_HEADER, &fit_rows(&f.cal)));
+    let _ = writeln!(body, "\nSlaloms (out of sample):\n");
+    body.push_str(&md_table(&SLALOM_HEADER, &slalom_rows(&f, &raw)));
+    rep.files.push((
+        "slaloms.csv".into(),
+        csv_text(&SLALOM_HEADER, &slalom_rows(&f, &raw)),
+    ));
+    let _ = writeln!(body, "\nData: `measured_vehicle/slaloms.csv`.\n");
+    let others: Vec<LogPlan> = plans.iter().filter(|p| !at_throttle(p)).cloned().collect();
+    let out = predict_plans(&f.scenario, &others, &f.spec, reference)?;
+    let header = [
+        "log",
+        "sim_rms_path_error_m",
+        "sim_rms_yaw_rate_error_degps",
+        "kinematic_calibrated_gain_rms_path_error_m",
+        "percentage_rms_path_error_m",
+    ];
+    let rows: Vec<Vec<String>> = out
+        .iter()
+        .map(|p| {
+            vec![
+                p.log.clone(),
+                fixed(p.rms_path_error_m, 3),
+                fixed(p.rms_yaw_rate_error_degps, 2),
+                fixed(p.kinematic_rms_path_error_m, 3),
+                fixed_opt(p.percentage_rms_path_error_m, 3),
+            ]
+        })
+        .collect();
+    let yaw: Vec<f64> = out.iter().map(|p| p.rms_yaw_rate_error_degps).collect();
+    let _ = writeln!(findings, "- Across speed (the 20 circles at the other throttles, full 90 s, out of sample; full size only) the full calibration gives {:.2}–{:.2} °/s RMS yaw-rate error: the tyre is calibrated at one speed and carries slip ∝ a_y ∝ V², while the logs' slip grows as V (d).", yaw.iter().copied().fold(f64::INFINITY, f64::min), yaw.iter().copied().fold(0.0, f64::max));
+    rep.files
+        .push(("other_circles.csv".into(), csv_text(&header, &rows)));
+    let _ = writeln!(body, "The fully calibrated simulator on the circles at the other throttles (full length; full size only):\n");
+    body.push_str(&md_table(&header, &rows));
+    let _ = writeln!(body, "\nData: `measured_vehicle/other_circles.csv`.\n");
     Ok(())
 }
