@@ -786,6 +786,13 @@ fn section_a(
         describe(&full, &f.cal, "vehicle.front_tyre.cornering_stiffness_n_per_rad", " N/rad"),
         describe(&full, &f.cal, "vehicle.rear_tyre.cornering_stiffness_n_per_rad", " N/rad"),
         slalom_sentence(&f, &raw));
+    let sim = mean_of(&f.slaloms, |p| p.rms_path_error_m);
+    let pct = mean_of(&f.slaloms, |p| p.percentage_rms_path_error_m.unwrap_or(0.0));
+    let _ = writeln!(findings, "- So on the slaloms **the paper's percentage model, with k fitted on circles at the same speed, is the best predictor: {:.1}× better on path than the calibrated simulator**, with a yaw-rate error of the same size ({:.2} against {:.2} °/s): the simulator's extra error lies along the path (its start from standstill and its speed loop), not in how it turns — not yet separated. C_r is not identified (σ above its value: the rear barely slips, k_α ≈ 0). The calibrated gain {} compares with (d)'s 0.88 from the radii alone, and C_f carries the speed part at this one speed.",
+        sim / pct.max(1e-12),
+        mean_of(&f.slaloms, |p| p.percentage_rms_yaw_rate_error_degps.unwrap_or(0.0)),
+        mean_of(&f.slaloms, |p| p.rms_yaw_rate_error_degps),
+        describe(&full, &f.cal, "log.steering.gain", ""));
     let _ = writeln!(body, "**Full calibration** (full size only): both stiffnesses and the steering gain, {EVALUATIONS} iterations ({} evaluations, {} refused), first {CUT_S:.0} s, J {:.3} → {:.3}.\n", f.cal.evaluations, f.cal.refused, f.cal.cost_start, f.cal.cost);
     body.push_str(&md_table(
         &["field", "value", "σ", "bounds"],
