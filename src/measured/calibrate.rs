@@ -298,8 +298,11 @@ struct Problem<'a> {
     refused: std::sync::atomic::AtomicU64,
 }
 
-/// Per log: the mismatch and the PER of the simulated run.
-type Runs = Vec<(Mismatch, Option<f64>)>;
+/// One log's driven run: the mismatch and the PER of the simulated run.
+type Run = (Mismatch, Option<f64>);
+
+/// Per log, its [`Run`].
+type Runs = Vec<Run>;
 
 impl Problem<'_> {
     fn values(&self, u: &[f64]) -> Vec<f64> {
@@ -335,7 +338,7 @@ impl Problem<'_> {
             .len()
             .div_ceil(rayon::current_num_threads().max(1))
             .max(1);
-        let out: Vec<Vec<Result<(Mismatch, Option<f64>)>>> = scenarios
+        let out: Vec<Vec<Result<Run>>> = scenarios
             .par_chunks(chunk)
             .zip(logs.par_chunks(chunk))
             .map(|(runs, logs)| {

@@ -468,7 +468,8 @@ fn section_c(
         let g = c.summary.steering_deg.round();
         g == 12.0 || g == 24.0
     };
-    let splits: [(&str, &str, &dyn Fn(&Circle) -> bool); 2] = [
+    type Scored<'a> = &'a dyn Fn(&Circle) -> bool;
+    let splits: [(&str, &str, Scored); 2] = [
         (
             "speed",
             "fit on throttle 0.2, 0.6, 1.0; scored on 0.4, 0.8",
