@@ -406,6 +406,13 @@ fn targeted_messages() {
             "is not a valid scenario name",
         ),
         (
+            // The speed loop's k_p dt = 2 ω_n dt must stay at most 0.1:
+            // ω_n ≤ 0.05 / dt_s = 50 rad/s at dt_s = 0.001.
+            "Radius(15.0)",
+            "Radius(15.0), speed_bandwidth_radps: 80.0",
+            "driver.speed_bandwidth_radps = 80 is outside its valid range (0, 50] rad/s",
+        ),
+        (
             "mass_kg: 20000.0",
             "mass_kg: NaN",
             "vehicle.rear_frame.mass_kg = NaN is outside its valid range (0, 1000000] kg",
