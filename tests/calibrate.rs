@@ -174,7 +174,8 @@ fn calibrate_recovers_a_known_stiffness() {
 /// (400 kg) falls far below dt_s = 0.001 and the scenario check fails. The
 /// first simplex already steps to 2·10⁶ N/rad (refused); the calibration
 /// must finish, say how many candidates it refused, and land on a point
-/// that passes the check.
+/// that passes the check. Measured: 35 evaluations, 9 refused, C_r =
+/// 7905 N/rad (+0.7 % of the true 7850; bound 5 %, 7×).
 #[test]
 fn candidates_that_fail_the_check_are_refused() {
     let dir = tempfile::tempdir().unwrap();
@@ -205,6 +206,17 @@ fn candidates_that_fail_the_check_are_refused() {
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("no refusal count in {stdout}"));
     assert!(refused >= 1, "{stdout}");
+    let params = std::fs::read_to_string(out.join("parameters.csv")).unwrap();
+    let rear: f64 = params
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((rear / 7850.0 - 1.0).abs() < 0.05, "rear {rear}");
     cosim()
         .arg("check")
         .arg(out.join("calibrated.ron"))
