@@ -50,27 +50,28 @@ fn log_of(trace: &str) -> String {
 }
 
 /// Two 8 s circles (R = 3 m at 1.5 and 2.5 m/s) of the §5.2 Ackermann
-/// vehicle with rear cornering stiffness 7850 N/rad, logged at 30 Hz; the
-/// calibration frees the rear stiffness in [2000, 20000] from 4000. The
-/// rear stiffness sets the rear slip (α ≈ 0.55° and 1.5°) and so the path:
-/// the fit must land near 7850. Measured: 7178 N/rad (−8.6 %) after 23
-/// evaluations, J from 0.98 to 0.017. The shortfall is not the optimiser:
-/// at the true stiffness the driven runs turn with less slip than the runs
-/// that made the logs (PER −0.0209 against −0.0242 at 2.5 m/s), so the fit
-/// lowers the stiffness to match; the cause (start state, speed profile
-/// from the smoothed V) is still open. Bound 15 %, within 2× of that.
-#[test]
-fn calibrate_recovers_a_known_stiffness() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
+/// vehicle with cornering stiffness 7850 N/rad on both axles, logged at
+/// 30 Hz; the calibration frees both in [2000, 20000], from 4000 (rear)
+/// and 12000 (front). The rear stiffness sets α (≈ 0.55° and 1.5°), seen
+/// as the heading's offset from the path; the front one β, seen in the
+/// radius: the fit must land at 7850 on both. Measured: rear 7966 N/rad
+/// (+1.5 %), front 7929 N/rad (+1.0 %) after 95 evaluations, J from 72 to
+/// 2.7e-5 (the residual is the start, where the log's one-sided speed
+/// estimate is 0.8 % high). Before the driven runs followed the log's
+/// speed closely (a 1 rad/s speed loop lagging it by 2.5 cm/s) and before
+/// the differentiator's edge rows were left out of the rates, the rear
+/// stiffness alone came back 8.6 % low. Bound 5 %, 3.3× the larger error.
+/// Writes `d/base.ron` (the §5.2 Ackermann turn, `duration` s long) and a
+/// 30 Hz log of it at each speed; returns the logs.
+fn circle_logs(d: &Path, duration: &str, speeds: &[&str]) -> Vec<std::path::PathBuf> {
     let base = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron"),
     )
     .unwrap()
-    .replace("duration_s: 18.85", "duration_s: 8.0");
+    .replace("duration_s: 18.85", &format!("duration_s: {duration}"));
     std::fs::write(d.join("base.ron"), &base).unwrap();
     let mut logs = Vec::new();
-    for v in ["1.5", "2.5"] {
+    for v in speeds {
         let name = format!("circle_{}", v.replace('.', "_"));
         let text = base
             .replace("speed: Constant(1.0)", &format!("speed: Constant({v})"))
@@ -93,9 +94,17 @@ fn calibrate_recovers_a_known_stiffness() {
         logs.push(log);
     }
     std::fs::write(d.join("spec.ron"), SPEC).unwrap();
+    logs
+}
+
+#[test]
+fn calibrate_recovers_a_known_stiffness() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let logs = circle_logs(d, "8.0", &["1.5", "2.5"]);
     std::fs::write(
         d.join("calib.ron"),
-        "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 4000.0)], max_evaluations: 20)",
+        "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 4000.0), (field: \"vehicle.front_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 12000.0)], max_evaluations: 200)",
     )
     .unwrap();
     let out = d.join("cal");
@@ -111,20 +120,24 @@ fn calibrate_recovers_a_known_stiffness() {
         .assert()
         .success();
     let params = std::fs::read_to_string(out.join("parameters.csv")).unwrap();
-    let value: f64 = params
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .nth(1)
-        .unwrap()
-        .parse()
-        .unwrap();
+    let value = |row: usize| -> f64 {
+        params
+            .lines()
+            .nth(row)
+            .unwrap()
+            .split(',')
+            .nth(1)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let (rear, front) = (value(1), value(2));
     eprintln!(
-        "rear stiffness fitted: {value} N/rad\n{params}\n{}",
+        "stiffness fitted: rear {rear}, front {front} N/rad\n{params}\n{}",
         std::fs::read_to_string(out.join("report.md")).unwrap()
     );
-    assert!((value / 7850.0 - 1.0).abs() < 0.15, "{value}");
+    assert!((rear / 7850.0 - 1.0).abs() < 0.05, "rear {rear}");
+    assert!((front / 7850.0 - 1.0).abs() < 0.05, "front {front}");
     for f in [
         "calibrated.ron",
         "calibrated_spec.ron",
@@ -153,4 +166,60 @@ fn calibrate_recovers_a_known_stiffness() {
     let p = std::fs::read_to_string(d.join("pred/prediction_summary.csv")).unwrap();
     eprintln!("{p}");
     assert_eq!(p.lines().count(), 3);
+}
+
+/// A candidate whose scenario fails its check must be refused inside the
+/// objective, not end the calibration: the rear stiffness is free up to
+/// 10⁷ N/rad, where the tyre time constant m·v_min/C_α of the §5.2 car
+/// (400 kg) falls far below dt_s = 0.001 and the scenario check fails. The
+/// first simplex already steps to 2·10⁶ N/rad (refused); the calibration
+/// must finish, say how many candidates it refused, and land on a point
+/// that passes the check. Measured: 35 evaluations, 9 refused, C_r =
+/// 7905 N/rad (+0.7 % of the true 7850; bound 5 %, 7×).
+#[test]
+fn candidates_that_fail_the_check_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let logs = circle_logs(d, "3.0", &["2.5"]);
+    std::fs::write(
+        d.join("calib.ron"),
+        "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 1e7, start: 4000.0)], max_evaluations: 15)",
+    )
+    .unwrap();
+    let out = d.join("cal");
+    let run = cosim()
+        .arg("calibrate")
+        .arg(d.join("calib.ron"))
+        .arg("--logs")
+        .args(&logs)
+        .arg("--spec")
+        .arg(d.join("spec.ron"))
+        .arg("-o")
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8_lossy(&run.get_output().stdout).to_string();
+    let refused: u64 = stdout
+        .split(" evaluations (")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no refusal count in {stdout}"));
+    assert!(refused >= 1, "{stdout}");
+    let params = std::fs::read_to_string(out.join("parameters.csv")).unwrap();
+    let rear: f64 = params
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((rear / 7850.0 - 1.0).abs() < 0.05, "rear {rear}");
+    cosim()
+        .arg("check")
+        .arg(out.join("calibrated.ron"))
+        .assert()
+        .success();
 }

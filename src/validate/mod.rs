@@ -6,6 +6,7 @@
 //! so a test can check that the committed reports still match the code.
 
 pub mod lhd;
+pub mod measured;
 pub mod paper;
 pub mod physics;
 pub mod predictors;
@@ -140,7 +141,7 @@ pub fn mean_cv(values: &[f64]) -> (f64, f64) {
 }
 
 /// The reports, in the order they are made, by file stem.
-pub const REPORTS: [&str; 8] = [
+pub const REPORTS: [&str; 9] = [
     "paper",
     "physics_vs_theory",
     "kinematic_replay",
@@ -149,6 +150,7 @@ pub const REPORTS: [&str; 8] = [
     "uncertainty",
     "lhd_slip",
     "transients",
+    "measured_vehicle",
 ];
 
 /// Runs every report and writes them to `dir`; returns the files written.
@@ -174,6 +176,7 @@ pub fn validate_watched(
             "lhd_slip" => lhd::report(scenarios_dir, size)?,
             "transients" => transients::report(scenarios_dir, size)?,
             "uncertainty" => uncertainty::report(size)?,
+            "measured_vehicle" => measured::report(scenarios_dir, size)?,
             _ => ranking::report(scenarios_dir, size)?,
         };
         out.push(report.write(dir)?);
