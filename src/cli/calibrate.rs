@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 
-use crate::measured::calibrate::{calibrate, load_calibration, write};
+use crate::measured::calibrate::{calibrate_watched, load_calibration, write, Progress};
 
 /// Arguments of `cosim calibrate`.
 #[derive(Debug, clap::Args)]
@@ -21,14 +21,28 @@ pub struct Args {
     /// Output folder: calibrated.ron, calibrated_spec.ron, fit.csv, parameters.csv, report.md.
     #[arg(short, long, default_value = "out/calibrate")]
     pub out: PathBuf,
+    /// No progress bar (it is drawn only on a terminal anyway).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// Runs `cosim calibrate`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let c = load_calibration(&args.calibration, &args.spec)?;
-    let r = calibrate(&c, &args.logs)
+    let t0 = std::time::Instant::now();
+    // Nelder–Mead stops at `max_evaluations` iterations at the latest, so
+    // the bar's length (and its ETA) is an upper bound.
+    let bar = super::progress::bar(c.file.max_evaluations, "iterations", args.quiet);
+    let shown = bar.clone();
+    let progress: Progress = std::sync::Arc::new(move |iteration, best| {
+        shown.set_position(iteration);
+        shown.set_message(format!("J = {best:.6}"));
+    });
+    let r = calibrate_watched(&c, &args.logs, Some(progress))
         .with_context(|| format!("cosim calibrate {}", args.calibration.display()))?;
+    bar.finish_and_clear();
     write(&args.out, &c, &r)?;
+    println!("wall clock {:.1} s", t0.elapsed().as_secs_f64());
     println!(
         "J = {:.6} (start {:.6}) after {} evaluations ({} refused by the checks)",
         r.cost, r.cost_start, r.evaluations, r.refused

@@ -42,7 +42,8 @@
 
 use std::path::{Path, PathBuf};
 
-use argmin::core::{CostFunction, Executor, State};
+use argmin::core::observers::{Observe, ObserverMode};
+use argmin::core::{CostFunction, Executor, State, KV};
 use argmin::solver::neldermead::NelderMead;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -451,9 +452,37 @@ fn reread(
 
 /// Calibrates on the logs at `paths`.
 pub fn calibrate(c: &Calibration, paths: &[PathBuf]) -> Result<Calibrated> {
+    calibrate_watched(c, paths, None)
+}
+
+/// Called after each Nelder–Mead iteration with the iteration's number
+/// (1-based; at most the file's `max_evaluations`) and the best J so far:
+/// for a progress display.
+pub type Progress = std::sync::Arc<dyn Fn(u64, f64) + Send + Sync>;
+
+/// [`calibrate`] that reports each iteration to `progress`.
+pub fn calibrate_watched(
+    c: &Calibration,
+    paths: &[PathBuf],
+    progress: Option<Progress>,
+) -> Result<Calibrated> {
     let (_, spec0) = c.apply(&c.start())?;
     let (plans, reference) = prepare(paths, &spec0)?;
-    calibrate_plans(c, &plans, reference)
+    calibrate_plans_watched(c, &plans, reference, progress)
+}
+
+/// The argmin observer that hands each iteration to a [`Progress`].
+struct Watch(Progress);
+
+impl<I: State<Float = f64>> Observe<I> for Watch {
+    fn observe_iter(
+        &mut self,
+        state: &I,
+        _kv: &KV,
+    ) -> std::result::Result<(), argmin::core::Error> {
+        (self.0)(state.get_iter() + 1, state.get_best_cost());
+        Ok(())
+    }
 }
 
 /// Calibrates on planned logs (`prepare`d with the starting spec, the
@@ -464,6 +493,16 @@ pub fn calibrate_plans(
     c: &Calibration,
     plans: &[LogPlan],
     reference: ReferenceEstimate,
+) -> Result<Calibrated> {
+    calibrate_plans_watched(c, plans, reference, None)
+}
+
+/// [`calibrate_plans`] that reports each iteration to `progress`.
+pub fn calibrate_plans_watched(
+    c: &Calibration,
+    plans: &[LogPlan],
+    reference: ReferenceEstimate,
+    progress: Option<Progress>,
 ) -> Result<Calibrated> {
     let start = c.start();
     let (_, spec0) = c.apply(&start)?;
@@ -501,8 +540,11 @@ pub fn calibrate_plans(
         .with_sd_tolerance(1e-6)
         .map_err(|e| Error::BadInput(format!("Nelder-Mead: {e}")))?;
     let max_iters = c.file.max_evaluations;
-    let result = Executor::new(ByRef(&problem), solver)
-        .configure(|s| s.max_iters(max_iters))
+    let mut executor = Executor::new(ByRef(&problem), solver).configure(|s| s.max_iters(max_iters));
+    if let Some(p) = progress {
+        executor = executor.add_observer(Watch(p), ObserverMode::Always);
+    }
+    let result = executor
         .run()
         .map_err(|e| Error::BadInput(format!("Nelder-Mead: {e}")))?;
     let u_best = result.state().get_best_param().cloned().unwrap_or(u0);
