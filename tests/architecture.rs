@@ -67,7 +67,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     (
         "sweep",
         &[
-            "error", "format", "physics", "pipeline", "report", "scenario", "trace",
+            "analysis", "error", "format", "physics", "pipeline", "report", "scenario", "trace",
         ],
     ),
     (

@@ -564,7 +564,7 @@ fn section_c(
     }
     rep.files
         .push(("predictors.csv".into(), csv_text(&header, &rows)));
-    let _ = writeln!(findings, "- **(c) Fixed percentages beat cornering compliance on this vehicle, out of sample; neither follows speed.** {}. The compliance, which predicted the simulated tyres' PER 10× better than fixed percentages (`slip_percentage.md`), fails here because most of the slip is present at zero lateral acceleration (d); fixed percentages fail across speed because k grows with V. Two parameters per axle, k = k₀ + k₁ V, follow both.", text.join("; "));
+    let _ = writeln!(findings, "- **(c) Fixed percentages beat cornering compliance on this vehicle, out of sample; neither follows speed.** {}. The compliance, which predicts the simulated tyres' PER out of sample 7–196× better than fixed percentages (`slip_percentage.md`, five cars), fails here because most of the slip is present at zero lateral acceleration (d); fixed percentages fail across speed because k grows with V. Two parameters per axle, k = k₀ + k₁ V, follow both.", text.join("; "));
     let _ = writeln!(body, "## (c) PER predictors out of sample\n");
     let _ = writeln!(body, "Each predictor is fitted on the steady means of some circles and gives the PER of the others from their γ and V only (the compliance through the a_y of its own predicted circle). |ΔPER| is against the measured PER (1 − R_measured / R_ideal).\n");
     body.push_str(&md_table(&header, &rows));
