@@ -210,3 +210,99 @@ fn estimator_columns_in_trace_and_summary() {
         assert!(summary.lines().next().unwrap().contains(c), "{c}");
     }
 }
+
+/// The estimator columns of a CSV file: header names starting with `est_`
+/// or in `names`, with their cells in every row.
+fn columns(text: &str, keep: impl Fn(&str) -> bool) -> Vec<Vec<String>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let idx: Vec<usize> = (0..header.len()).filter(|&i| keep(header[i])).collect();
+    std::iter::once(idx.iter().map(|&i| header[i].to_string()).collect())
+        .chain(lines.map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            idx.iter().map(|&i| cells[i].to_string()).collect()
+        }))
+        .collect()
+}
+
+const SUMMARY_ESTIMATE: [&str; 9] = [
+    "k_alpha_estimated",
+    "k_beta_estimated",
+    "k_alpha_estimated_sigma",
+    "k_beta_estimated_sigma",
+    "alpha_estimated_mean_deg",
+    "beta_estimated_mean_deg",
+    "nees_mean",
+    "nis_mean",
+    "estimator_diverged_at_s",
+];
+
+/// An identity: the in-memory run (`run_and_analyse`, used by sweeps,
+/// validate and the Python package) and the streamed `cosim run` feed the
+/// same samples to the same filter, so their estimator columns of
+/// trace.csv and summary.csv are equal character for character.
+#[test]
+fn in_memory_and_streamed_runs_give_identical_estimates() {
+    let dir = tempfile::tempdir().unwrap();
+    let ron =
+        loader("(pose_fix: (offset_m: -1.0))").replace("duration_s: 30.0", "duration_s: 12.0");
+    cosim(dir.path(), &ron).success();
+    let streamed = dir.path().join("out/mine_turn");
+    let s = parse(&ron).unwrap();
+    let o = run_and_analyse(&s).unwrap();
+    assert!(o.summary.estimate.unwrap().k_alpha.is_some());
+    let memory = cosim::pipeline::write_outcome(&dir.path().join("mem"), &s, &o).unwrap();
+    let est = |h: &str| h.starts_with("est_");
+    let sum = |h: &str| SUMMARY_ESTIMATE.contains(&h);
+    for (file, keep) in [
+        ("trace.csv", &est as &dyn Fn(&str) -> bool),
+        ("summary.csv", &sum),
+    ] {
+        let a = columns(&std::fs::read_to_string(streamed.join(file)).unwrap(), keep);
+        let b = columns(&std::fs::read_to_string(memory.join(file)).unwrap(), keep);
+        assert!(a[0].len() >= 9, "{file}: {:?}", a[0]);
+        assert_eq!(a.len(), b.len(), "{file}: rows");
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(x, y, "{file}: row {i}");
+        }
+    }
+}
+
+/// A sweep over a scenario with an estimator: runs.csv carries the
+/// estimator's summary columns, each run's equal to its own in-memory run
+/// (the same code path), and a sweep without one has none (runs.csv's
+/// other columns are those of `tests/sweep.rs`).
+#[test]
+fn sweep_with_an_estimator_has_its_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let ron = loader("(seed: 1)").replace("duration_s: 30.0", "duration_s: 12.0");
+    std::fs::write(dir.path().join("base.ron"), &ron).unwrap();
+    std::fs::write(
+        dir.path().join("sweep.ron"),
+        r#"Sweep(
+    name: "est",
+    base: "base.ron",
+    sampling: Grid,
+    axes: [(name: "seed", field: "estimator.seed", values: Text(["1", "2"]))],
+)"#,
+    )
+    .unwrap();
+    Command::cargo_bin("cosim")
+        .unwrap()
+        .args(["sweep", "--quiet", "-o"])
+        .arg(dir.path().join("out"))
+        .arg(dir.path().join("sweep.ron"))
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(dir.path().join("out/est/runs.csv")).unwrap();
+    let cols = columns(&text, |h| SUMMARY_ESTIMATE.contains(&h));
+    assert_eq!(cols[0], SUMMARY_ESTIMATE);
+    assert_eq!(cols.len(), 3);
+    for (row, seed) in cols[1..].iter().zip([1, 2]) {
+        let s = with_seed(&parse(&ron).unwrap(), seed);
+        let e = run_and_analyse(&s).unwrap().summary.estimate.unwrap();
+        assert_eq!(row[0], cosim::format::opt(e.k_alpha), "seed {seed}");
+        assert_eq!(row[6], cosim::format::opt(e.nees_mean), "seed {seed}");
+    }
+    assert_ne!(cols[1][0], cols[2][0], "the seed changes the estimate");
+}

@@ -111,23 +111,36 @@ fn run<'py>(
         };
         let o = analyse_trace(&s, trace)?;
         // The rows of trace.csv, as `trace_csv::write` makes them.
-        let mut columns = table::Builder::new(&trace_csv::header(true), is_trace_text);
+        let estimates = o.estimates.as_deref();
+        let mut columns = table::Builder::new(
+            &trace_csv::header_with(true, estimates.is_some()),
+            is_trace_text,
+        );
         for (i, x) in o.trace.samples.iter().enumerate() {
             let points = o.analysis.paths.points(i);
-            columns.push(trace_csv::row(x, &names, points.as_ref()));
+            let mut row = trace_csv::row(x, &names, points.as_ref());
+            if let Some(e) = estimates {
+                row.extend(trace_csv::estimate_cells(e[i].as_ref()));
+            }
+            columns.push(row);
         }
         let folder = match &report_dir {
             Some(dir) => Some(write_outcome(dir, &s, &o)?.display().to_string()),
             None => None,
         };
-        Ok(Some((columns.finish(), summary::row(&o.summary), folder)))
+        Ok(Some((
+            columns.finish(),
+            summary::header_of(&o.summary),
+            summary::row_of(&o.summary),
+            folder,
+        )))
     });
     match done {
         Err(e) => Err(errors::to_py(py, e)),
         Ok(None) => Err(interrupt.error(py)),
-        Ok(Some((columns, cells, folder))) => Ok((
+        Ok(Some((columns, header, cells, folder))) => Ok((
             table::to_python(py, columns)?,
-            table::record(py, &summary::header(), &cells, is_summary_text)?,
+            table::record(py, &header, &cells, is_summary_text)?,
             folder,
         )),
     }

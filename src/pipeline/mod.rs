@@ -7,8 +7,8 @@ pub mod run;
 pub mod simulate;
 
 pub use run::{
-    analyse_trace, run_and_analyse, run_to_folder, run_to_folder_watched, write_outcome, Outcome,
-    RunFailure, PLOT_SAMPLES,
+    analyse_trace, estimator, run_and_analyse, run_estimator, run_to_folder, run_to_folder_watched,
+    write_outcome, Outcome, RunFailure, PLOT_SAMPLES,
 };
 pub use simulate::{
     build, patch_names, settings, simulate, simulate_batch, simulate_each, simulate_while,

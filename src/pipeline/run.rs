@@ -10,7 +10,7 @@ use crate::analysis::{
     Analyser, Analysis, AnalysisError, MeasuredPoints, PercentageInput, Summary,
 };
 use crate::error::IoContext;
-use crate::estimate::{Estimate, Estimator};
+use crate::estimate::{Estimate, EstimateSummary, Estimator};
 use crate::format::csv_line;
 use crate::report::output::StagedDir;
 use crate::report::{run_folder, trace_csv};
@@ -44,8 +44,31 @@ pub struct Outcome {
     pub trace: Trace,
     /// Its analysis.
     pub analysis: Analysis,
-    /// Its summary row.
+    /// Its summary row (with the estimator's summary when `s` has one).
     pub summary: Summary,
+    /// The slip estimator's output at each sample of `trace`, when the
+    /// scenario has an `estimator` section ([`run_estimator`]).
+    pub estimates: Option<Vec<Option<Estimate>>>,
+}
+
+/// The sensors and filter of a run of `s`, if it has an `estimator`
+/// section: the one constructor the streamed and the in-memory run share,
+/// so both feed the same filter the same samples in the same order.
+pub fn estimator(s: &Scenario) -> Option<Estimator> {
+    s.estimator()
+        .map(|e| Estimator::new(e, s.sample_interval_s()))
+}
+
+/// Runs the estimator of `s` (if any) over `samples`: its output at each
+/// sample and its summary. The streamed run pushes the same samples one by
+/// one into the same [`estimator`] as the physics makes them.
+pub fn run_estimator(
+    s: &Scenario,
+    samples: &[Sample],
+) -> Option<(Vec<Option<Estimate>>, EstimateSummary)> {
+    let mut e = estimator(s)?;
+    let out = samples.iter().map(|x| e.push(x)).collect();
+    Some((out, e.summary()))
 }
 
 /// The analysis of a run of `s`, before its first pass.
@@ -71,7 +94,8 @@ pub fn run_and_analyse(s: &Scenario) -> std::result::Result<Outcome, RunFailure>
 }
 
 /// Analyses the trace of a run of `s` (the same [`Analyser`] as a streamed
-/// run, both passes over the samples in memory: [`crate::analysis::analyse`]).
+/// run, both passes over the samples in memory: [`crate::analysis::analyse`])
+/// and, if `s` has an `estimator` section, runs the estimator over it.
 pub fn analyse_trace(s: &Scenario, trace: Trace) -> std::result::Result<Outcome, RunFailure> {
     let a = s.analysis();
     let analysis = crate::analysis::analyse(
@@ -82,11 +106,16 @@ pub fn analyse_trace(s: &Scenario, trace: Trace) -> std::result::Result<Outcome,
         a.k_beta,
     )?;
     let duration = trace.samples.last().map_or(0.0, |x| x.t_s);
-    let summary = summarise(s, &analysis, duration);
+    let mut summary = summarise(s, &analysis, duration);
+    let estimates = run_estimator(s, &trace.samples).map(|(each, sum)| {
+        summary.estimate = Some(sum);
+        each
+    });
     Ok(Outcome {
         trace,
         analysis,
         summary,
+        estimates,
     })
 }
 
@@ -99,6 +128,7 @@ pub fn write_outcome(out_dir: &Path, s: &Scenario, o: &Outcome) -> Result<PathBu
         std::io::BufWriter::new(std::fs::File::create(&path).at(&path)?),
         &o.trace,
         Some(&o.analysis),
+        o.estimates.as_deref(),
     )?;
     run_folder::write_summary_and_report(&stage, s, &o.trace, &o.analysis, &o.summary)?;
     stage.commit()
@@ -135,9 +165,7 @@ pub fn run_to_folder_watched(
     let thin = total.div_ceil(PLOT_SAMPLES).max(1);
     let mut first = analyser(s);
     let mut spill = spill;
-    let mut estimator = s
-        .estimator()
-        .map(|e| Estimator::new(e, s.sample_interval_s()));
+    let mut estimator = estimator(s);
     let mut failure: Option<Error> = None;
     let mut index = 0usize;
     let physics = simulate_while(s, |x| {
@@ -172,14 +200,7 @@ pub fn run_to_folder_watched(
     let mut second = first.percentages();
     let path = stage.path("trace.csv");
     let mut out = std::io::BufWriter::new(std::fs::File::create(&path).at(&path)?);
-    let mut header = trace_csv::header(true);
-    if estimator.is_some() {
-        header.extend(
-            trace_csv::ESTIMATE_COLUMNS
-                .iter()
-                .map(|c| c.name.to_string()),
-        );
-    }
+    let header = trace_csv::header_with(true, estimator.is_some());
     out.write_all(csv_line(&header).as_bytes()).at(&path)?;
     spill.replay(|row, input, est| {
         let cells = match second.push(input)? {

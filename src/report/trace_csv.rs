@@ -245,6 +245,16 @@ pub const ESTIMATE_COLUMNS: &[Column<Estimate>] = &[
     },
 ];
 
+/// The header of trace.csv: [`header`], then [`ESTIMATE_COLUMNS`] for a
+/// run with an estimator.
+pub fn header_with(with_models: bool, with_estimates: bool) -> Vec<String> {
+    let mut h = header(with_models);
+    if with_estimates {
+        h.extend(ESTIMATE_COLUMNS.iter().map(|c| c.name.to_string()));
+    }
+    h
+}
+
 /// The estimator cells of one row (empty where there is no estimate).
 pub fn estimate_cells(e: Option<&Estimate>) -> Vec<String> {
     match e {
@@ -271,13 +281,23 @@ pub fn row(s: &Sample, patch_names: &[String], models: Option<&ModelPoints>) -> 
     row
 }
 
-/// Writes trace.csv of an in-memory trace (and its analysis) to `out`.
-pub fn write(out: impl Write, trace: &Trace, analysis: Option<&Analysis>) -> Result<()> {
+/// Writes trace.csv of an in-memory trace (and its analysis, and the
+/// estimator's output at each sample) to `out`.
+pub fn write(
+    out: impl Write,
+    trace: &Trace,
+    analysis: Option<&Analysis>,
+    estimates: Option<&[Option<Estimate>]>,
+) -> Result<()> {
     let mut w = csv::Writer::from_writer(out);
-    w.write_record(header(analysis.is_some()))?;
+    w.write_record(header_with(analysis.is_some(), estimates.is_some()))?;
     for (i, s) in trace.samples.iter().enumerate() {
         let points = analysis.and_then(|a| a.paths.points(i));
-        w.write_record(row(s, &trace.patch_names, points.as_ref()))?;
+        let mut r = row(s, &trace.patch_names, points.as_ref());
+        if let Some(e) = estimates {
+            r.extend(estimate_cells(e.get(i).and_then(Option::as_ref)));
+        }
+        w.write_record(r)?;
     }
     w.flush().map_err(|e| crate::Error::io("trace.csv", e))?;
     Ok(())

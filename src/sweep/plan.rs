@@ -103,6 +103,9 @@ pub struct Plan {
     pub axis_names: Vec<String>,
     /// Every run, in index order.
     pub runs: Vec<RunSpec>,
+    /// Whether the base scenario has an `estimator` section: then runs.csv
+    /// carries the estimator's summary columns after the summary's.
+    pub with_estimator: bool,
 }
 
 /// Most runs a sweep may have.
@@ -328,7 +331,11 @@ impl Plan {
                 t = set_field(&t, field, value).map_err(|m| fail("axes", format!("axes: {m}")))?;
             }
         }
+        let with_estimator =
+            crate::scenario::from_ron::<crate::scenario::ScenarioFile>(&base_text, &base_path)
+                .is_ok_and(|f| f.estimator.is_some());
         Ok(Plan {
+            with_estimator,
             name: sweep.name,
             base_text,
             base_path,

@@ -88,7 +88,30 @@ pub fn header(plan: &Plan) -> Vec<String> {
     h.extend(plan.axis_names.iter().cloned());
     h.push("status".into());
     h.extend(summary::header().iter().map(|s| s.to_string()));
+    if plan.with_estimator {
+        h.extend(
+            crate::format::header(summary::ESTIMATE_COLUMNS)
+                .iter()
+                .map(|s| s.to_string()),
+        );
+    }
     h
+}
+
+/// The summary cells of a run's row: the summary's, then the estimator's
+/// when the plan has them (empty if this run has no estimate).
+fn summary_cells(plan: &Plan, s: &crate::analysis::Summary) -> Vec<String> {
+    let mut cells = summary::row(s);
+    if plan.with_estimator {
+        match &s.estimate {
+            Some(e) => cells.extend(crate::format::row(summary::ESTIMATE_COLUMNS, e)),
+            None => cells.extend(std::iter::repeat_n(
+                String::new(),
+                summary::ESTIMATE_COLUMNS.len(),
+            )),
+        }
+    }
+    cells
 }
 
 /// One runs.csv line with the run's step count and whether it succeeded.
@@ -98,11 +121,19 @@ type Row = (String, u64, bool);
 /// longer falls (RAPIER_NOTES.md: 0.97 µs per car at 8, 0.67 µs at 32).
 pub const MAX_BATCH: usize = 32;
 
-fn blank_row(run: &RunSpec, status: &str) -> String {
+fn blank_row(plan: &Plan, run: &RunSpec, status: &str) -> String {
     let mut cells = vec![run.index.to_string()];
     cells.extend(run.labels.iter().cloned());
     cells.push(status.replace(['\n', '\r'], " "));
-    cells.extend(std::iter::repeat_n(String::new(), summary::COLUMNS.len()));
+    let estimate = if plan.with_estimator {
+        summary::ESTIMATE_COLUMNS.len()
+    } else {
+        0
+    };
+    cells.extend(std::iter::repeat_n(
+        String::new(),
+        summary::COLUMNS.len() + estimate,
+    ));
     csv_line(&cells)
 }
 
@@ -127,6 +158,7 @@ fn prepare(plan: &Plan, run: &RunSpec) -> Prepared {
 
 /// Analyses a finished run; returns its line, its steps and whether it succeeded.
 fn finish(
+    plan: &Plan,
     run: &RunSpec,
     s: &Scenario,
     trace: std::result::Result<Trace, Box<PartialRun>>,
@@ -145,7 +177,7 @@ fn finish(
             let mut cells = vec![run.index.to_string()];
             cells.extend(run.labels.iter().cloned());
             cells.push("ok".into());
-            cells.extend(summary::row(&o.summary));
+            cells.extend(summary_cells(plan, &o.summary));
             Ok((csv_line(&cells), steps, true))
         }
         Err(e) => {
@@ -153,7 +185,7 @@ fn finish(
                 RunFailure::Diverged(_) => "diverged",
                 RunFailure::Analysis(_) => "analysis failed",
             };
-            Ok((blank_row(run, &format!("{what}: {e}")), steps, false))
+            Ok((blank_row(plan, run, &format!("{what}: {e}")), steps, false))
         }
     }
 }
@@ -177,7 +209,9 @@ fn execute_chunk(
     let mut groups: Vec<(crate::physics::StepSettings, Vec<usize>)> = Vec::new();
     for (i, p) in prepared.iter().enumerate() {
         match p {
-            Prepared::Invalid(status) => out[i] = Some((blank_row(runs[i], status), 0, false)),
+            Prepared::Invalid(status) => {
+                out[i] = Some((blank_row(plan, runs[i], status), 0, false))
+            }
             Prepared::Ready(s) => match groups.iter_mut().find(|g| g.0 == settings(s)) {
                 Some(g) => g.1.push(i),
                 None => groups.push((settings(s), vec![i])),
@@ -196,7 +230,7 @@ fn execute_chunk(
             members
                 .iter()
                 .zip(traces)
-                .map(|(&i, t)| (i, finish(runs[i], ready(i), t, opts, runs_dir)))
+                .map(|(&i, t)| (i, finish(plan, runs[i], ready(i), t, opts, runs_dir)))
                 .collect()
         })
         .collect();
