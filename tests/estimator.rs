@@ -77,12 +77,22 @@ fn estimator_is_unbiased_and_consistent_with_noise_only_sensors() {
         assert!((e.k_alpha.unwrap() - ka).abs() <= 3.0 * sig_a);
         assert!((e.k_beta.unwrap() - kb).abs() <= 3.0 * sig_b);
     }
-    // A consistent filter has mean NEES 5 (χ²₅) and NIS 3 (χ²₃). The
-    // samples are correlated in time, so the bound is on the ensemble mean
-    // and loose on the conservative side (a filter may over-state its σ,
-    // see src/estimate/ekf.rs), tight on the optimistic side.
-    assert!((1.0..=6.5).contains(&nees), "mean NEES {nees}");
-    assert!((2.5..=3.5).contains(&nis), "mean NIS {nis}");
+    // A consistent filter's NEES is χ²₅ and its NIS χ²₃ (ekf.rs, tuning
+    // rule): the mean over 16 independent seeds lies in the 95 % band of
+    // the mean of 16 such values (Bar-Shalom et al. 2001, §5.4.2): NEES
+    // [3.57, 6.66], NIS [1.97, 4.25]; each seed's value is its time mean
+    // over the steady part. Measured 4.75 and 3.00 (the former tuning,
+    // 0.5 °/√s and white γ̇ noise, gave 2.0–2.3: conservative, outside).
+    let (lo, hi) = cosim::estimate::consistency::mean_band_95(5.0, n as usize);
+    assert!(
+        (lo..=hi).contains(&nees),
+        "mean NEES {nees} not in [{lo}, {hi}]"
+    );
+    let (lo, hi) = cosim::estimate::consistency::mean_band_95(3.0, n as usize);
+    assert!(
+        (lo..=hi).contains(&nis),
+        "mean NIS {nis} not in [{lo}, {hi}]"
+    );
 }
 
 fn cosim(dir: &Path, ron: &str) -> assert_cmd::assert::Assert {

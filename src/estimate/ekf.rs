@@ -2,37 +2,68 @@
 //! kinematic model as its process model, pose fixes (and a gyro) as its
 //! measurements.
 //!
-//! **Process model.** Between samples k−1 and k (h = t_k − t_{k−1}) the pose
-//! follows eq. (1)/(3)/(5) ([`slip_rates`]) of the filter's model geometry,
-//! driven by the *measured* inputs u = (V, γ, γ̇): V and γ the mean of the
-//! two readings (a first-order hold), γ̇ = (γ_k − γ_{k−1})/h. α and β are
-//! random walks, α̇ = w_α, β̇ = w_β. One classical Runge–Kutta step of
-//! length h gives x_k = Φ(x_{k−1}, u); its Jacobians are taken to first
-//! order, F = I + h ∂f/∂x and G = h ∂f/∂u, with ∂f by central finite
-//! differences (steps 1e-7 in each state and input, well inside the
-//! model's smooth range; the model is three-geometry generic so analytic
-//! forms would be written three times).
+//! **Epochs.** The sensors read every trace sample; the filter works at
+//! epochs: every pose fix, and otherwise at most [`PREDICT_INTERVAL_S`]
+//! (20 ms) after the last epoch (every sample if the trace is sparser).
+//! Its cost and its estimate therefore do not follow the trace rate: with
+//! a 50 Hz trace every sample is an epoch, with a 1 ms trace every 20th.
+//! Between epochs it reports the last epoch's estimate, and NEES and the
+//! summary are taken at epochs only.
+//!
+//! **Process model.** Between epochs e−1 and e (h = t_e − t_{e−1}, N
+//! readings r₁ … r_N after r₀ = the reading of epoch e−1) the pose follows
+//! eq. (1)/(3)/(5) ([`slip_rates`]) of the filter's model geometry, driven
+//! by the *measured* inputs u = (V, γ, γ̇): V and γ the trapezoid mean of
+//! r₀ … r_N (weights ½, 1, …, 1, ½ over N; for N = 1 the two-reading mean,
+//! a first-order hold), γ̇ = (γ_N − γ₀)/h. α and β are random walks,
+//! α̇ = w_α, β̇ = w_β. One classical Runge–Kutta step of length h gives
+//! x_e = Φ(x_{e−1}, u); its Jacobians are taken to first order,
+//! F = I + h ∂f/∂x and G = h ∂f/∂u, with ∂f by central finite differences
+//! (steps 1e-7 in each state and input, well inside the model's smooth
+//! range; the model is three-geometry generic so analytic forms would be
+//! written three times).
 //!
 //! P⁻ = F P Fᵀ + G Σ_u Gᵀ + diag(q_p², q_p², q_θ², q_s², q_s²)·h, with
-//! Σ_u = diag(σ_V²/2, σ_γ²/2, 2σ_γ²/h²): the sensors' white noise
-//! (quantisation adds step²/12), halved for the two-reading mean; q_s
-//! (`slip_walk`) is the tuning: how fast the filter lets slip move.
+//! Σ_u = diag(σ_V²/N, σ_γ²/N, 0): the sensors' white noise (quantisation
+//! adds step²/12). σ²/N, not the σ²(N − ½)/N² of one epoch's mean, because
+//! neighbouring epochs share their end reading and summed over epochs each
+//! reading weighs 1/N. The γ̇ noise (n_N − n₀)/h telescopes over epochs —
+//! it moves θ by a bounded ∂θ/∂γ·n, it does not walk — so it is left out;
+//! taken as white it added a heading walk of 0.5°/√s on the loader, ten
+//! times what the fixes remove, and made the filter conservative (NEES 2).
+//!
+//! **Tuning rule.** q_s, the only real tuning, is the diffusion rate of the
+//! true slip: q_s² = E[(α(t + τ) − α(t))²]/τ at τ ≈ 0.5–1 s, the time the
+//! fixes need to resolve a slip change. On the loader of `mine_turn.ron`
+//! that is 0.06 °/√s for α and 0.045 for β (patch edges step the slip by
+//! 0.2°, it is constant in between), so the default is 0.07 °/√s. q_p =
+//! 0.001 m/√s and q_θ = 0.005 °/√s only cover the integration error (the
+//! model is exact rigid-body kinematics for the slip it is given). With
+//! that tuning the 16-seed ensemble of `tests/estimator.rs` has mean NEES
+//! 4.7 and NIS 3.0, inside their 95 % χ² bands ([`super::consistency`]);
+//! at single epochs the ensemble mean NEES is above its band at the slip
+//! steps and below it on the constant stretches (the truth is not a random
+//! walk), inside it 53 % of the time. A 0.5 °/√s walk gives NEES 3.2
+//! (with the former q_p = 0.01 m/√s, q_θ = 0.05 °/√s 2.6), 0.03 °/√s 8.3,
+//! 0.01 °/√s 22; k̂ moves by ≤ 0.001 over 0.01–5 °/√s.
 //!
 //! **Measurements.** A pose fix z = (x, y, θ) + v, R = diag(σ_xy², σ_xy²,
 //! σ_θ²), H = [I₃ 0]; the heading innovation is wrapped to (−π, π]. A gyro
-//! z = θ̇ + v with h(x) = the θ̇ of the process model at u_k, R = σ_ω² plus
-//! the input noise through ∂h/∂u. Updates in Joseph form.
+//! z = the mean of its N readings, h(x) = the θ̇ of the process model at
+//! the plain means of r₁ … r_N, R = σ_ω²/N plus the input noise through
+//! ∂h/∂u. Updates in Joseph form.
 //!
-//! **Consistency.** NEES = eᵀ P⁻¹ e with e = x̂ − x_true after each sample
+//! **Consistency.** NEES = eᵀ P⁻¹ e with e = x̂ − x_true after each epoch
 //! (χ²₅: mean 5 for a consistent filter), NIS = νᵀ S⁻¹ ν at each fix (χ²₃:
 //! mean 3). The filter is declared diverged — it stops and says when —
 //! when its state or P is not finite, the model is singular, or a NEES
 //! exceeds [`NEES_DIVERGED`].
 //!
-//! **Reported percentages.** k̂_α = Σ α̂ γ_read / Σ γ_read² over the steady
-//! part, likewise k̂_β: the least-squares fit through the origin of the
-//! emergent k (`analysis`), but of the estimated slip against the *read*
-//! steering angle — what an experimenter with these sensors would report.
+//! **Reported percentages.** k̂_α = Σ α̂ γ_read / Σ γ_read² over the epochs
+//! of the steady part, likewise k̂_β: the least-squares fit through the
+//! origin of the emergent k (`analysis`), but of the estimated slip
+//! against the *read* steering angle — what an experimenter with these
+//! sensors would report.
 
 use nalgebra::{SMatrix, SVector};
 
@@ -104,6 +135,34 @@ struct Sums {
     fixes: f64,
 }
 
+/// The readings since the last epoch (r₁ … r_N; r₀ is the epoch's own).
+#[derive(Debug, Clone, Copy, Default)]
+struct Pending {
+    n: u64,
+    v: f64,
+    gamma: f64,
+    yaw_rate: f64,
+}
+
+/// The filter's inputs over one epoch and their noise.
+#[derive(Debug, Clone, Copy)]
+struct EpochInputs {
+    /// (V, γ, γ̇) for the prediction: trapezoid means, end-point difference.
+    u: [f64; 3],
+    /// Their variances.
+    var_u: [f64; 3],
+    /// (V, γ, γ̇) for the gyro: plain means of r₁ … r_N.
+    u_gyro: [f64; 3],
+    /// Their variances.
+    var_u_gyro: [f64; 3],
+    /// Mean gyro reading over r₁ … r_N (rad/s) and its variance.
+    gyro: Option<(f64, f64)>,
+}
+
+/// The filter predicts at most this far (s) between epochs: its prediction
+/// rate does not follow the trace's (see the module doc, "Epochs").
+pub const PREDICT_INTERVAL_S: f64 = 0.02;
+
 /// The sensors and the filter of one run, fed sample by sample.
 #[derive(Debug, Clone)]
 pub struct Estimator {
@@ -111,7 +170,13 @@ pub struct Estimator {
     sensors: Sensors,
     x: V5,
     p: M5,
+    /// Readings at the last epoch.
     last: Option<Readings>,
+    /// Samples per epoch at most.
+    epoch_stride: u64,
+    pending: Pending,
+    /// The estimate of the last epoch, reported until the next.
+    held: Option<Estimate>,
     diverged_at_s: Option<f64>,
     sums: Sums,
 }
@@ -129,6 +194,9 @@ impl Estimator {
             x: V5::zeros(),
             p: M5::zeros(),
             last: None,
+            epoch_stride: (PREDICT_INTERVAL_S / sample_interval_s).round().max(1.0) as u64,
+            pending: Pending::default(),
+            held: None,
             diverged_at_s: None,
             sums: Sums::default(),
         }
@@ -171,16 +239,46 @@ impl Estimator {
         self.last = Some(*r);
     }
 
-    fn predict(&mut self, prev: &Readings, r: &Readings) -> Option<()> {
-        let h = r.t_s - prev.t_s;
-        if h <= 0.0 {
-            return Some(());
+    /// The inputs of the epoch from `prev` to `r`, with the readings in
+    /// between ([`Pending`]).
+    fn epoch_inputs(&self, prev: &Readings, r: &Readings, h: f64) -> EpochInputs {
+        let q = &self.pending;
+        let n = q.n as f64;
+        let o = &self.spec.odometry;
+        let st = &self.spec.steering;
+        let var_v = var(o.sigma_mps, o.resolution_mps);
+        let var_g = var(st.sigma_rad, st.resolution_rad);
+        // Trapezoid weights ½, 1, …, 1, ½ over r₀ … r_N, divided by N. An
+        // epoch's mean alone has variance σ²(N − ½)/N², but neighbouring
+        // epochs share their end reading: summed over epochs every reading
+        // weighs 1/N, so the white noise that integrates to the same
+        // position error has variance σ²/N per epoch.
+        let white = 1.0 / n;
+        let gamma_rate = (r.gamma_rad - prev.gamma_rad) / h;
+        EpochInputs {
+            u: [
+                (0.5 * prev.v_mps + (q.v - r.v_mps) + 0.5 * r.v_mps) / n,
+                (0.5 * prev.gamma_rad + (q.gamma - r.gamma_rad) + 0.5 * r.gamma_rad) / n,
+                gamma_rate,
+            ],
+            // The γ̇ read as a difference of two γ readings carries their
+            // noise as n_N − n₀: summed over epochs it telescopes, so it
+            // moves θ by at most ∂θ/∂γ·(n_end − n_start), it does not walk.
+            // Taken as white it would add a heading walk of
+            // (∂θ̇/∂γ̇)·√2·σ_γ/√h (0.5°/√s on the loader), ten times the
+            // fixes' information: it is left out of Q.
+            var_u: [var_v * white, var_g * white, 0.0],
+            u_gyro: [q.v / n, q.gamma / n, gamma_rate],
+            var_u_gyro: [var_v / n, var_g / n, 2.0 * var_g / (h * h)],
+            gyro: self
+                .spec
+                .gyro
+                .map(|g| (q.yaw_rate / n, g.sigma_radps.powi(2) / n)),
         }
-        let u = [
-            0.5 * (prev.v_mps + r.v_mps),
-            0.5 * (prev.gamma_rad + r.gamma_rad),
-            (r.gamma_rad - prev.gamma_rad) / h,
-        ];
+    }
+
+    fn predict(&mut self, h: f64, inputs: &EpochInputs) -> Option<()> {
+        let u = inputs.u;
         let x1 = self.phi(&self.x, u, h)?;
         // F = I + h ∂f/∂x and G = h ∂f/∂u at the start of the step: the
         // RK4 step's own Jacobians differ by O(h²), far below the noise the
@@ -194,15 +292,8 @@ impl Estimator {
             let col = (self.rates(&a, u)? - self.rates(&b, u)?) * (h / (2.0 * FD_STEP));
             f += col * V5::ith(j, 1.0).transpose();
         }
-        let o = &self.spec.odometry;
-        let st = &self.spec.steering;
-        let sig_u = [
-            var(o.sigma_mps, o.resolution_mps) / 2.0,
-            var(st.sigma_rad, st.resolution_rad) / 2.0,
-            2.0 * var(st.sigma_rad, st.resolution_rad) / (h * h),
-        ];
         let mut q = M5::zeros();
-        for (i, s2) in sig_u.iter().enumerate() {
+        for (i, s2) in inputs.var_u.iter().enumerate() {
             let mut a = u;
             let mut b = u;
             a[i] += FD_STEP;
@@ -241,7 +332,7 @@ impl Estimator {
         Some((nu.transpose() * s_inv * nu)[0])
     }
 
-    fn measure(&mut self, r: &Readings, prev: &Readings) -> Option<Option<f64>> {
+    fn measure(&mut self, r: &Readings, inputs: &EpochInputs) -> Option<Option<f64>> {
         let mut nis = None;
         if let Some(z) = r.fix {
             let f = &self.spec.pose_fix;
@@ -261,9 +352,8 @@ impl Estimator {
             ));
             nis = Some(self.update(nu, hm, rm)?);
         }
-        if let (Some(w), Some(g)) = (r.yaw_rate_radps, self.spec.gyro) {
-            let h = (r.t_s - prev.t_s).max(1e-9);
-            let u = [r.v_mps, r.gamma_rad, (r.gamma_rad - prev.gamma_rad) / h];
+        if let Some((w, var_w)) = inputs.gyro {
+            let u = inputs.u_gyro;
             let pred = self.rates(&self.x, u)?[2];
             let mut hm = SMatrix::<f64, 1, 5>::zeros();
             for j in 0..5 {
@@ -273,15 +363,8 @@ impl Estimator {
                 b[j] -= FD_STEP;
                 hm[(0, j)] = (self.rates(&a, u)?[2] - self.rates(&b, u)?[2]) / (2.0 * FD_STEP);
             }
-            let o = &self.spec.odometry;
-            let st = &self.spec.steering;
-            let sig_u = [
-                var(o.sigma_mps, o.resolution_mps),
-                var(st.sigma_rad, st.resolution_rad),
-                2.0 * var(st.sigma_rad, st.resolution_rad) / (h * h),
-            ];
-            let mut rv = g.sigma_radps.powi(2);
-            for (i, s2) in sig_u.iter().enumerate() {
+            let mut rv = var_w;
+            for (i, s2) in inputs.var_u_gyro.iter().enumerate() {
                 let mut a = u;
                 let mut b = u;
                 a[i] += FD_STEP;
@@ -295,8 +378,10 @@ impl Estimator {
         Some(nis)
     }
 
-    /// Feeds sample `s`: reads the sensors, predicts and updates. `None`
-    /// before the first pose fix and after divergence.
+    /// Feeds sample `s`: reads the sensors and, at an epoch (a pose fix,
+    /// or [`PREDICT_INTERVAL_S`] since the last), predicts and updates.
+    /// Returns the estimate of the latest epoch; `None` before the first
+    /// pose fix and after divergence.
     pub fn push(&mut self, s: &Sample) -> Option<Estimate> {
         let r = self.sensors.read(s);
         if self.diverged_at_s.is_some() {
@@ -305,21 +390,36 @@ impl Estimator {
         let Some(prev) = self.last else {
             if let Some(fix) = r.fix {
                 self.init(&r, fix);
-                return self.score(s, &r, None);
+                self.held = self.score(s, &r, None);
             }
-            return None;
+            return self.held;
         };
-        let step = self
-            .predict(&prev, &r)
-            .and_then(|()| self.measure(&r, &prev));
+        let q = &mut self.pending;
+        q.n += 1;
+        q.v += r.v_mps;
+        q.gamma += r.gamma_rad;
+        q.yaw_rate += r.yaw_rate_radps.unwrap_or(0.0);
+        if r.fix.is_none() && q.n < self.epoch_stride {
+            return self.held;
+        }
+        let h = r.t_s - prev.t_s;
+        let step = if h > 0.0 {
+            let inputs = self.epoch_inputs(&prev, &r, h);
+            self.predict(h, &inputs)
+                .and_then(|()| self.measure(&r, &inputs))
+        } else {
+            Some(None)
+        };
         self.last = Some(r);
-        match step {
+        self.pending = Pending::default();
+        self.held = match step {
             Some(nis) => self.score(s, &r, nis),
             None => {
                 self.diverged_at_s = Some(s.t_s);
                 None
             }
-        }
+        };
+        self.held
     }
 
     fn score(&mut self, s: &Sample, r: &Readings, nis: Option<f64>) -> Option<Estimate> {

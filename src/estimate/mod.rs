@@ -10,6 +10,7 @@
 //! is what an experimenter with those sensors would have reported; the
 //! emergent slip of the trace is the truth it is scored against (NEES).
 
+pub mod consistency;
 pub mod ekf;
 pub mod sensors;
 
@@ -69,11 +70,11 @@ pub struct GyroSpec {
 /// The filter's tuning.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TuningSpec {
-    /// Random-walk intensity of α and β (rad/√s), default 0.5°/√s.
+    /// Random-walk intensity of α and β (rad/√s), default 0.07°/√s.
     pub slip_walk_radps: f64,
-    /// Extra random walk of x and y (m/√s), default 0.01.
+    /// Extra random walk of x and y (m/√s), default 0.001.
     pub position_walk_mps: f64,
-    /// Extra random walk of θ (rad/√s), default 0.05°/√s.
+    /// Extra random walk of θ (rad/√s), default 0.005°/√s.
     pub heading_walk_radps: f64,
 }
 

@@ -242,6 +242,9 @@ struct Spill {
     inputs: std::io::BufWriter<std::fs::File>,
     /// The estimator's cells of each row, one line a sample (only with an estimator).
     estimates: Option<(PathBuf, std::io::BufWriter<std::fs::File>)>,
+    /// The last estimate spilled and its line: the filter holds its
+    /// estimate between epochs, so most rows repeat it.
+    last_estimate: Option<(Option<Estimate>, String)>,
 }
 
 impl Spill {
@@ -257,6 +260,7 @@ impl Spill {
         };
         Ok(Self {
             estimates,
+            last_estimate: None,
             rows: std::io::BufWriter::new(std::fs::File::create(&rows_path).at(&rows_path)?),
             inputs: std::io::BufWriter::new(std::fs::File::create(&inputs_path).at(&inputs_path)?),
             rows_path,
@@ -273,9 +277,14 @@ impl Spill {
         estimate: Option<&Option<Estimate>>,
     ) -> Result<()> {
         if let (Some((p, w)), Some(e)) = (self.estimates.as_mut(), estimate) {
-            // Numbers and empty cells only: no quoting needed.
-            let mut line = trace_csv::estimate_cells(e.as_ref()).join(",");
-            line.push('\n');
+            let cached = self.last_estimate.as_ref().filter(|(c, _)| c == e);
+            if cached.is_none() {
+                // Numbers and empty cells only: no quoting needed.
+                let mut line = trace_csv::estimate_cells(e.as_ref()).join(",");
+                line.push('\n');
+                self.last_estimate = Some((*e, line));
+            }
+            let (_, line) = self.last_estimate.as_ref().expect("just set");
             w.write_all(line.as_bytes()).at(p)?;
         }
         let mut cells = trace_csv::row(x, names, None);
@@ -317,6 +326,7 @@ impl Spill {
             rows,
             inputs,
             estimates,
+            ..
         } = self;
         let mut estimates_in = match estimates {
             Some((p, w)) => {

@@ -499,20 +499,32 @@ pub struct GyroFile {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TuningFile {
-    /// Random walk of α and β (deg/√s), default 0.5.
+    /// Random walk of α and β (deg/√s), default 0.07 (the tuning rule of
+    /// `estimate::ekf`: the loader's slip diffuses at 0.06 °/√s).
     pub slip_walk_degps: f64,
-    /// Random walk of x and y (m/√s), default 0.01.
+    /// Random walk of x and y (m/√s), default 0.001.
     pub position_walk_mps: f64,
-    /// Random walk of θ (deg/√s), default 0.05.
+    /// Random walk of θ (deg/√s), default 0.005.
     pub heading_walk_degps: f64,
+}
+
+impl TuningFile {
+    /// The tuning in the filter's units (rad).
+    pub fn spec(&self) -> crate::estimate::TuningSpec {
+        crate::estimate::TuningSpec {
+            slip_walk_radps: self.slip_walk_degps.to_radians(),
+            position_walk_mps: self.position_walk_mps,
+            heading_walk_radps: self.heading_walk_degps.to_radians(),
+        }
+    }
 }
 
 impl Default for TuningFile {
     fn default() -> Self {
         Self {
-            slip_walk_degps: 0.5,
-            position_walk_mps: 0.01,
-            heading_walk_degps: 0.05,
+            slip_walk_degps: 0.07,
+            position_walk_mps: 0.001,
+            heading_walk_degps: 0.005,
         }
     }
 }

@@ -15,9 +15,7 @@ use std::path::{Path, PathBuf};
 pub use file::ScenarioFile;
 pub use range::Range;
 
-use crate::estimate::{
-    EstimatorSpec, GyroSpec, OdometrySpec, PoseFixSpec, SteeringSensorSpec, TuningSpec,
-};
+use crate::estimate::{EstimatorSpec, GyroSpec, OdometrySpec, PoseFixSpec, SteeringSensorSpec};
 use crate::physics::driver::{SpeedSpec, SteeringSpec};
 use crate::physics::rough_floor::RoughFloorSpec;
 use crate::physics::terrain::{PatchSpec, Terrain};
@@ -216,11 +214,7 @@ impl Scenario {
                     sigma_radps: g.sigma_degps.to_radians(),
                     bias_radps: g.bias_degps.to_radians(),
                 }),
-                tuning: TuningSpec {
-                    slip_walk_radps: e.tuning.slip_walk_degps.to_radians(),
-                    position_walk_mps: e.tuning.position_walk_mps,
-                    heading_walk_radps: e.tuning.heading_walk_degps.to_radians(),
-                },
+                tuning: e.tuning.spec(),
                 steady_after_s,
             }),
             file,

@@ -458,11 +458,7 @@ fn hunter(scenarios_dir: &Path, rep: &mut Report) -> Result<()> {
                         resolution_rad: 0.0,
                     },
                     gyro: None,
-                    tuning: crate::estimate::TuningSpec {
-                        slip_walk_radps: 0.5f64.to_radians(),
-                        position_walk_mps: 0.01,
-                        heading_walk_radps: 0.05f64.to_radians(),
-                    },
+                    tuning: crate::scenario::file::TuningFile::default().spec(),
                     steady_after_s: plan.steady_after_s,
                 };
                 let mut e = Estimator::new(&spec, dt);
