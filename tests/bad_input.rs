@@ -310,11 +310,15 @@ enum Through {
 }
 
 fn fuzz(cases: usize, seed: u64, through: Through) -> Counts {
-    let dir = tempfile::tempdir().unwrap();
     let texts: Vec<String> = scenario_files()
         .iter()
         .map(|p| std::fs::read_to_string(p).unwrap())
         .collect();
+    fuzz_texts(&texts, cases, seed, through)
+}
+
+fn fuzz_texts(texts: &[String], cases: usize, seed: u64, through: Through) -> Counts {
+    let dir = tempfile::tempdir().unwrap();
     let mut rng = StdRng::seed_from_u64(seed);
     let path = dir.path().join("mutant.ron");
     let mut counts = Counts::default();
@@ -598,4 +602,184 @@ fn time_step_floor_and_step_cap() {
         assert_eq!(s.steps(), steps, "{duration} / {dt}");
         assert_eq!(s.output_stride(), stride, "{duration} / {dt} / {interval}");
     }
+}
+
+/// The loader of `mine_turn.ron` with every field of its `estimator`
+/// section written out (no committed scenario has one: the reports run
+/// over `scenarios/`), so that mutations reach each of them.
+fn loader_with_full_estimator() -> String {
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/mine_turn.ron"),
+    )
+    .unwrap();
+    base.replacen(
+        "analysis: (steady_after_s: 10.0),",
+        "analysis: (steady_after_s: 10.0),
+    estimator: (
+        seed: 7,
+        model_geometry: Some(Articulated(l1_m: 1.9, l2_m: 1.7)),
+        pose_fix: (rate_hz: 10.0, sigma_xy_m: 0.05, sigma_theta_deg: 0.5, latency_s: 0.1, offset_m: -0.5),
+        odometry: (sigma_mps: 0.02, scale_error: 0.01, resolution_mps: 0.001),
+        steering: (sigma_deg: 0.1, offset_deg: 0.2, gain_error: 0.01, resolution_deg: 0.05),
+        gyro: Some((sigma_degps: 0.05, bias_degps: 0.01)),
+        tuning: (slip_walk_degps: 0.07, position_walk_mps: 0.001, heading_walk_degps: 0.005),
+    ),",
+        1,
+    )
+}
+
+/// Every estimator field, out of its range (σ ≤ 0, a fix rate ≤ 0 or
+/// above the trace's 50 Hz sample rate, NaN, a negative latency, …): exit
+/// 2 from `cosim check` with one `FILE:LINE:COL: message` at the field's
+/// own line, naming the field and its valid range.
+#[test]
+fn every_estimator_field_out_of_range_is_located() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = loader_with_full_estimator();
+    assert!(
+        cosim::scenario::parse(&base).is_ok(),
+        "the full section is valid"
+    );
+    let cases = [
+        (
+            "rate_hz: 10.0",
+            "rate_hz: 0.0",
+            "estimator.pose_fix.rate_hz",
+        ),
+        (
+            "rate_hz: 10.0",
+            "rate_hz: -5.0",
+            "estimator.pose_fix.rate_hz",
+        ),
+        (
+            "rate_hz: 10.0",
+            "rate_hz: 51.0",
+            "estimator.pose_fix.rate_hz",
+        ),
+        (
+            "rate_hz: 10.0",
+            "rate_hz: 2000.0",
+            "estimator.pose_fix.rate_hz",
+        ),
+        (
+            "sigma_xy_m: 0.05",
+            "sigma_xy_m: 0.0",
+            "estimator.pose_fix.sigma_xy_m",
+        ),
+        (
+            "sigma_theta_deg: 0.5",
+            "sigma_theta_deg: -0.5",
+            "estimator.pose_fix.sigma_theta_deg",
+        ),
+        (
+            "latency_s: 0.1",
+            "latency_s: -0.1",
+            "estimator.pose_fix.latency_s",
+        ),
+        (
+            "offset_m: -0.5",
+            "offset_m: NaN",
+            "estimator.pose_fix.offset_m",
+        ),
+        (
+            "sigma_mps: 0.02",
+            "sigma_mps: 0.0",
+            "estimator.odometry.sigma_mps",
+        ),
+        (
+            "scale_error: 0.01",
+            "scale_error: 0.9",
+            "estimator.odometry.scale_error",
+        ),
+        (
+            "resolution_mps: 0.001",
+            "resolution_mps: -0.001",
+            "estimator.odometry.resolution_mps",
+        ),
+        (
+            "sigma_deg: 0.1",
+            "sigma_deg: 0.0",
+            "estimator.steering.sigma_deg",
+        ),
+        (
+            "offset_deg: 0.2",
+            "offset_deg: 45.0",
+            "estimator.steering.offset_deg",
+        ),
+        (
+            "gain_error: 0.01",
+            "gain_error: -0.6",
+            "estimator.steering.gain_error",
+        ),
+        (
+            "resolution_deg: 0.05",
+            "resolution_deg: inf",
+            "estimator.steering.resolution_deg",
+        ),
+        (
+            "sigma_degps: 0.05",
+            "sigma_degps: 0.0",
+            "estimator.gyro.sigma_degps",
+        ),
+        (
+            "bias_degps: 0.01",
+            "bias_degps: 1e9",
+            "estimator.gyro.bias_degps",
+        ),
+        (
+            "slip_walk_degps: 0.07",
+            "slip_walk_degps: -0.07",
+            "estimator.tuning.slip_walk_degps",
+        ),
+        (
+            "position_walk_mps: 0.001",
+            "position_walk_mps: NaN",
+            "estimator.tuning.position_walk_mps",
+        ),
+        (
+            "heading_walk_degps: 0.005",
+            "heading_walk_degps: -1.0",
+            "estimator.tuning.heading_walk_degps",
+        ),
+        (
+            "Articulated(l1_m: 1.9, l2_m: 1.7)",
+            "Articulated(l1_m: 0.0, l2_m: 1.7)",
+            "estimator.model_geometry.l1_m",
+        ),
+        (
+            "Articulated(l1_m: 1.9, l2_m: 1.7)",
+            "Ackermann(wheelbase_m: 3.6)",
+            "estimator.model_geometry",
+        ),
+        ("seed: 7", "seed: -7", "estimator.seed"),
+    ];
+    for (from, to, field) in cases {
+        let text = base.replacen(from, to, 1);
+        let path = dir.path().join("bad.ron");
+        std::fs::write(&path, &text).unwrap();
+        let offset = text.find(to).unwrap();
+        let line = text[..offset].lines().count() + usize::from(text[..offset].ends_with('\n'));
+        let msg = check_fails(&path);
+        assert!(
+            msg.contains(&format!("bad.ron:{line}:")),
+            "{to}: expected line {line}: {msg}"
+        );
+        assert!(msg.contains(field), "{to}: {field} not named: {msg}");
+        if field != "estimator.model_geometry" {
+            assert!(msg.contains("valid range"), "{to}: no range: {msg}");
+        }
+    }
+}
+
+/// The mutation suite over the fully written estimator section: every
+/// mutant loads or is refused with one located line, never a panic.
+#[test]
+fn mutated_estimator_sections_through_the_library() {
+    let c = fuzz_texts(
+        &[loader_with_full_estimator()],
+        1000,
+        3,
+        Through::Library { steps: 0 },
+    );
+    assert!(c.valid > 0 && c.refused > 0, "{c:?}");
 }

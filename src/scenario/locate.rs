@@ -209,6 +209,24 @@ impl FieldPositions {
             }
         }
     }
+
+    /// The innermost field whose value holds the character at `line`,
+    /// `col` of `text` (1-based): the field a syntax or type error is in.
+    pub fn field_at(&self, text: &str, line: usize, col: usize) -> Option<&str> {
+        let mut offset = 0;
+        for (i, l) in text.split('\n').enumerate() {
+            if i + 1 == line {
+                offset += col.saturating_sub(1);
+                break;
+            }
+            offset += l.chars().count() + 1;
+        }
+        self.map
+            .iter()
+            .filter(|(_, e)| e.value.0 <= offset && offset < e.value.1.max(e.value.0 + 1))
+            .min_by_key(|(_, e)| e.value.1 - e.value.0)
+            .map(|(k, _)| k.as_str())
+    }
 }
 
 /// A field path that cannot be set in a scenario text.

@@ -534,12 +534,32 @@ pub fn from_ron<T: serde::de::DeserializeOwned>(
         .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
         .from_str(text)
         .map_err(|e| {
-            ScenarioError::at(
-                file,
-                e.span.start.line,
-                e.span.start.col,
-                e.code.to_string(),
+            let (line, col) = (e.span.start.line, e.span.start.col);
+            // A value of the wrong type or size: name its field (serde
+            // knows only the position), and for integers (seeds) the range.
+            let positions = FieldPositions::scan(text);
+            let field = matches!(
+                e.code,
+                ron::Error::IntegerOutOfBounds | ron::Error::InvalidValueForType { .. }
             )
+            .then(|| positions.field_at(text, line, col))
+            .flatten();
+            match field {
+                Some(f) => {
+                    let range = matches!(e.code, ron::Error::IntegerOutOfBounds)
+                        .then(|| format!("an integer in [0, {}]", u64::MAX));
+                    let message = match &range {
+                        Some(r) => format!("{f}: {}: valid range {r}", e.code),
+                        None => format!("{f}: {}", e.code),
+                    };
+                    ScenarioError {
+                        field: Some(f.to_string()),
+                        valid_range: range,
+                        ..ScenarioError::at(file, line, col, message)
+                    }
+                }
+                None => ScenarioError::at(file, line, col, e.code.to_string()),
+            }
         })
 }
 
