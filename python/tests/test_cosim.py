@@ -339,3 +339,33 @@ def test_calibrate_refuses_a_bad_calibration_file_with_its_location(tmp_path):
     with pytest.raises(cosim.ScenarioError) as info:
         cosim.calibrate(bad, logs=[], spec=spec, out_dir=tmp_path / "out")
     assert info.value.line is not None and "frea" in str(info.value)
+
+
+def test_an_estimator_run_equals_the_cli(cli, tmp_path):
+    """With an ``estimator`` section cosim.run carries the estimator's
+    summary and trace columns, equal to `cosim run`'s: the in-memory and
+    the streamed run drive the same filter with the same samples (an
+    identity, not a tolerance)."""
+    text = (
+        (SCENARIOS / "mine_turn.ron")
+        .read_text()
+        .replace("duration_s: 60.0", "duration_s: 12.0")
+        .replace(
+            "analysis: (steady_after_s: 10.0),",
+            "analysis: (steady_after_s: 10.0),\n    estimator: (pose_fix: (offset_m: -1.0)),",
+        )
+    )
+    path = tmp_path / "est.ron"
+    path.write_text(text)
+    cli("run", path, "-o", tmp_path / "out")
+    run = cosim.run(path)
+    summary = read_csv(tmp_path / "out" / "mine_turn" / "summary.csv").iloc[0].to_dict()
+    assert list(run.summary) == list(summary)
+    for key in ("k_alpha_estimated", "k_beta_estimated", "nees_mean", "nis_mean"):
+        assert run.summary[key] == summary[key], key
+    assert run.summary["k_alpha_estimated"] > 0.3  # the 1 m fix offset: +0.28
+    trace = read_csv(tmp_path / "out" / "mine_turn" / "trace.csv")
+    assert list(run.trace.columns) == list(trace.columns)
+    for name in [c for c in trace.columns if c.startswith("est_")]:
+        a, b = run.trace[name].to_numpy(), trace[name].to_numpy(dtype=np.float64)
+        assert np.array_equal(a, b, equal_nan=True), name
