@@ -150,8 +150,14 @@ pub const ESTIMATE_COLUMNS: &[Column<EstimateSummary>] = &[
 /// The header of summary.csv for `s`: [`COLUMNS`], then
 /// [`ESTIMATE_COLUMNS`] if `s` has an estimate.
 pub fn header_of(s: &Summary) -> Vec<&'static str> {
+    header_with(s.estimate.is_some())
+}
+
+/// [`COLUMNS`], then [`ESTIMATE_COLUMNS`] if `with_estimate` (a sweep
+/// whose base scenario has an estimator).
+pub fn header_with(with_estimate: bool) -> Vec<&'static str> {
     let mut h = header();
-    if s.estimate.is_some() {
+    if with_estimate {
         h.extend(crate::format::header(ESTIMATE_COLUMNS));
     }
     h
@@ -159,9 +165,18 @@ pub fn header_of(s: &Summary) -> Vec<&'static str> {
 
 /// The row of `s` in the order of [`header_of`].
 pub fn row_of(s: &Summary) -> Vec<String> {
+    row_with(s, s.estimate.is_some())
+}
+
+/// The row of `s` in the order of [`header_with`]: empty estimator cells
+/// where `with_estimate` but `s` has none.
+pub fn row_with(s: &Summary, with_estimate: bool) -> Vec<String> {
     let mut r = row(s);
-    if let Some(e) = &s.estimate {
-        r.extend(crate::format::row(ESTIMATE_COLUMNS, e));
+    if with_estimate {
+        match &s.estimate {
+            Some(e) => r.extend(crate::format::row(ESTIMATE_COLUMNS, e)),
+            None => r.extend(std::iter::repeat_n(String::new(), ESTIMATE_COLUMNS.len())),
+        }
     }
     r
 }

@@ -87,31 +87,12 @@ pub fn header(plan: &Plan) -> Vec<String> {
     let mut h = vec!["run".to_string()];
     h.extend(plan.axis_names.iter().cloned());
     h.push("status".into());
-    h.extend(summary::header().iter().map(|s| s.to_string()));
-    if plan.with_estimator {
-        h.extend(
-            crate::format::header(summary::ESTIMATE_COLUMNS)
-                .iter()
-                .map(|s| s.to_string()),
-        );
-    }
+    h.extend(
+        summary::header_with(plan.with_estimator)
+            .iter()
+            .map(|s| s.to_string()),
+    );
     h
-}
-
-/// The summary cells of a run's row: the summary's, then the estimator's
-/// when the plan has them (empty if this run has no estimate).
-fn summary_cells(plan: &Plan, s: &crate::analysis::Summary) -> Vec<String> {
-    let mut cells = summary::row(s);
-    if plan.with_estimator {
-        match &s.estimate {
-            Some(e) => cells.extend(crate::format::row(summary::ESTIMATE_COLUMNS, e)),
-            None => cells.extend(std::iter::repeat_n(
-                String::new(),
-                summary::ESTIMATE_COLUMNS.len(),
-            )),
-        }
-    }
-    cells
 }
 
 /// One runs.csv line with the run's step count and whether it succeeded.
@@ -125,14 +106,9 @@ fn blank_row(plan: &Plan, run: &RunSpec, status: &str) -> String {
     let mut cells = vec![run.index.to_string()];
     cells.extend(run.labels.iter().cloned());
     cells.push(status.replace(['\n', '\r'], " "));
-    let estimate = if plan.with_estimator {
-        summary::ESTIMATE_COLUMNS.len()
-    } else {
-        0
-    };
     cells.extend(std::iter::repeat_n(
         String::new(),
-        summary::COLUMNS.len() + estimate,
+        summary::header_with(plan.with_estimator).len(),
     ));
     csv_line(&cells)
 }
@@ -177,7 +153,7 @@ fn finish(
             let mut cells = vec![run.index.to_string()];
             cells.extend(run.labels.iter().cloned());
             cells.push("ok".into());
-            cells.extend(summary_cells(plan, &o.summary));
+            cells.extend(summary::row_with(&o.summary, plan.with_estimator));
             Ok((csv_line(&cells), steps, true))
         }
         Err(e) => {
