@@ -8,8 +8,8 @@ pub mod simulate;
 pub mod summarise;
 
 pub use run::{
-    analyse_trace, run_and_analyse, run_to_folder, run_to_folder_watched, write_outcome, Outcome,
-    RunFailure, PLOT_SAMPLES,
+    analyse_trace, estimator, run_and_analyse, run_estimator, run_to_folder, run_to_folder_watched,
+    write_outcome, Outcome, RunFailure, PLOT_SAMPLES,
 };
 pub use simulate::{
     build, patch_names, plan_batches, settings, simulate, simulate_batch, simulate_batch_each,

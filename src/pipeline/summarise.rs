@@ -8,14 +8,18 @@
 //! [`super::analyse_trace`] gives (runs.csv is byte-identical either way:
 //! `tests/sweep.rs`).
 
-use super::run::{analyser, summarise};
+use super::run::{analyser, estimator, summarise};
 use crate::analysis::{Analyser, AnalysisError, PercentageInput, Summary};
+use crate::estimate::Estimator;
 use crate::scenario::Scenario;
 use crate::trace::Sample;
 
 /// The analysis of one run in progress.
 pub struct SummaryStream {
     first: Analyser,
+    /// The scenario's slip estimator, fed the same samples
+    /// ([`super::estimator`], as in every other run).
+    estimator: Option<Estimator>,
     inputs: Vec<PercentageInput>,
     error: Option<AnalysisError>,
     last_t_s: f64,
@@ -26,6 +30,7 @@ impl SummaryStream {
     pub fn new(s: &Scenario) -> Self {
         Self {
             first: analyser(s),
+            estimator: estimator(s),
             inputs: Vec::new(),
             error: None,
             last_t_s: 0.0,
@@ -42,6 +47,9 @@ impl SummaryStream {
         // final errors).
         match self.first.push(sample, false) {
             Ok(_) => {
+                if let Some(e) = &mut self.estimator {
+                    e.push(sample);
+                }
                 self.inputs.push(PercentageInput::of(sample));
                 self.last_t_s = sample.t_s;
             }
@@ -59,6 +67,8 @@ impl SummaryStream {
             second.push(p)?;
         }
         let (analysis, _) = second.finish();
-        Ok(summarise(s, &analysis, self.last_t_s))
+        let mut summary = summarise(s, &analysis, self.last_t_s);
+        summary.estimate = self.estimator.map(|e| e.summary());
+        Ok(summary)
     }
 }

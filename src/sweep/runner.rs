@@ -91,7 +91,11 @@ pub fn header(plan: &Plan) -> Vec<String> {
     let mut h = vec!["run".to_string()];
     h.extend(plan.axis_names.iter().cloned());
     h.push("status".into());
-    h.extend(summary::header().iter().map(|s| s.to_string()));
+    h.extend(
+        summary::header_with(plan.with_estimator)
+            .iter()
+            .map(|s| s.to_string()),
+    );
     h
 }
 
@@ -100,11 +104,14 @@ type Row = (String, u64, bool);
 
 pub use crate::pipeline::MAX_BATCH;
 
-fn blank_row(run: &RunSpec, status: &str) -> String {
+fn blank_row(plan: &Plan, run: &RunSpec, status: &str) -> String {
     let mut cells = vec![run.index.to_string()];
     cells.extend(run.labels.iter().cloned());
     cells.push(status.replace(['\n', '\r'], " "));
-    cells.extend(std::iter::repeat_n(String::new(), summary::COLUMNS.len()));
+    cells.extend(std::iter::repeat_n(
+        String::new(),
+        summary::header_with(plan.with_estimator).len(),
+    ));
     csv_line(&cells)
 }
 
@@ -130,6 +137,7 @@ fn prepare(plan: &Plan, run: &RunSpec) -> Prepared {
 /// Analyses a finished run whose trace was kept, writes its folder;
 /// returns its line, its steps and whether it succeeded.
 fn finish(
+    plan: &Plan,
     run: &RunSpec,
     s: &Scenario,
     trace: std::result::Result<Trace, Box<PartialRun>>,
@@ -145,18 +153,23 @@ fn finish(
         }
         Err(e) => Err(e),
     };
-    Ok(line(run, s, summary))
+    Ok(line(plan, run, s, summary))
 }
 
 /// The runs.csv line of a run: its summary, or the status of its failure.
-fn line(run: &RunSpec, s: &Scenario, summary: std::result::Result<Summary, RunFailure>) -> Row {
+fn line(
+    plan: &Plan,
+    run: &RunSpec,
+    s: &Scenario,
+    summary: std::result::Result<Summary, RunFailure>,
+) -> Row {
     let steps = s.steps();
     match summary {
         Ok(summary) => {
             let mut cells = vec![run.index.to_string()];
             cells.extend(run.labels.iter().cloned());
             cells.push("ok".into());
-            cells.extend(summary::row(&summary));
+            cells.extend(summary::row_with(&summary, plan.with_estimator));
             (csv_line(&cells), steps, true)
         }
         Err(e) => {
@@ -164,7 +177,7 @@ fn line(run: &RunSpec, s: &Scenario, summary: std::result::Result<Summary, RunFa
                 RunFailure::Diverged(_) => "diverged",
                 RunFailure::Analysis(_) => "analysis failed",
             };
-            (blank_row(run, &format!("{what}: {e}")), steps, false)
+            (blank_row(plan, run, &format!("{what}: {e}")), steps, false)
         }
     }
 }
@@ -173,6 +186,7 @@ fn line(run: &RunSpec, s: &Scenario, summary: std::result::Result<Summary, RunFa
 /// without them streaming each sample into its run's summary
 /// ([`SummaryStream`]), so that a batch holds no traces.
 fn run_batch(
+    plan: &Plan,
     runs: &[&RunSpec],
     scenarios: &[&Scenario],
     opts: &SweepOptions,
@@ -184,7 +198,7 @@ fn run_batch(
             .iter()
             .zip(scenarios)
             .zip(traces)
-            .map(|((run, s), t)| finish(run, s, t, runs_dir))
+            .map(|((run, s), t)| finish(plan, run, s, t, runs_dir))
             .collect();
     }
     let mut streams: Vec<SummaryStream> = scenarios.iter().map(|s| SummaryStream::new(s)).collect();
@@ -200,7 +214,7 @@ fn run_batch(
                     trace: Trace::default(),
                 }))),
             };
-            Ok(line(run, s, summary))
+            Ok(line(plan, run, s, summary))
         })
         .collect()
 }
@@ -225,7 +239,7 @@ fn execute_chunk(
     for (i, p) in prepared.iter().enumerate() {
         match p {
             Prepared::Invalid(status) => {
-                out[i] = Some((blank_row(runs[i], status), 0, false));
+                out[i] = Some((blank_row(plan, runs[i], status), 0, false));
                 valid.push(None);
             }
             Prepared::Ready(s) => valid.push(Some(settings(s))),
@@ -240,7 +254,7 @@ fn execute_chunk(
             members
                 .iter()
                 .copied()
-                .zip(run_batch(&specs, &scenarios, opts, runs_dir))
+                .zip(run_batch(plan, &specs, &scenarios, opts, runs_dir))
                 .collect()
         })
         .collect();
