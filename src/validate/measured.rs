@@ -359,12 +359,7 @@ fn section_b(circles: &[Circle], rep: &mut Report, findings: &mut String, body: 
         y_label: "k_β = β / γ".into(),
         ..Default::default()
     };
-    let mut gammas: Vec<f64> = circles
-        .iter()
-        .map(|c| c.summary.steering_deg.round())
-        .collect();
-    gammas.sort_by(f64::total_cmp);
-    gammas.dedup();
+    let gammas = steering_angles(circles);
     for (i, g) in gammas.iter().enumerate() {
         let pts: Vec<(f64, f64)> = circles
             .iter()
@@ -390,6 +385,17 @@ fn section_b(circles: &[Circle], rep: &mut Report, findings: &mut String, body: 
     let _ = writeln!(body, "\nData: `measured_vehicle/circles.csv`.\n");
 }
 
+/// The circles' steering angles (deg, rounded to the degree), each once, ascending.
+fn steering_angles(circles: &[Circle]) -> Vec<f64> {
+    let mut gammas: Vec<f64> = circles
+        .iter()
+        .map(|c| c.summary.steering_deg.round())
+        .collect();
+    gammas.sort_by(f64::total_cmp);
+    gammas.dedup();
+    gammas
+}
+
 fn section_d(
     circles: &[Circle],
     reference: ReferenceEstimate,
@@ -397,12 +403,7 @@ fn section_d(
     findings: &mut String,
     body: &mut String,
 ) {
-    let mut gammas: Vec<f64> = circles
-        .iter()
-        .map(|c| c.summary.steering_deg.round())
-        .collect();
-    gammas.sort_by(f64::total_cmp);
-    gammas.dedup();
+    let gammas = steering_angles(circles);
     let header = [
         "gamma_deg",
         "per_at_zero_speed",

@@ -133,10 +133,11 @@ fn simulate_all(scenarios: &[Scenario]) -> Result<Vec<Trace>> {
     traces.into_iter().flatten().collect()
 }
 
-/// Bicycle-model steering for a steady lateral acceleration `ay` (m/s²) at
-/// `v` (m/s): γ = a_y (L + K V²)/(n V²) (R = V²/a_y; n = 2 for ES, whose
-/// two steered axles halve the angle), the reference car's K.
-fn steering_for_accel_deg(kind: GeometryKind, v: f64, ay: f64) -> f64 {
+/// The linear bicycle model of the reference car as `kind` at `v` (m/s):
+/// its wheelbase L (m), understeer gradient K (rad/(m/s²)) and the number
+/// n of axles the steering angle turns (2 for ES, whose rear axle steers
+/// −γ: its yaw-rate gain is n V/(L + K V²)).
+fn bicycle(kind: GeometryKind, v: f64) -> (f64, f64, f64) {
     let car = VehicleParams::car(kind, v, "");
     let l = car.wheelbase_m;
     let k = understeer_gradient(
@@ -151,6 +152,14 @@ fn steering_for_accel_deg(kind: GeometryKind, v: f64, ay: f64) -> f64 {
     } else {
         1.0
     };
+    (l, k, n)
+}
+
+/// Bicycle-model steering for a steady lateral acceleration `ay` (m/s²) at
+/// `v` (m/s): γ = a_y (L + K V²)/(n V²) (R = V²/a_y; n = 2 for ES, whose
+/// two steered axles halve the angle), the reference car's K.
+fn steering_for_accel_deg(kind: GeometryKind, v: f64, ay: f64) -> f64 {
+    let (l, k, n) = bicycle(kind, v);
     (ay * (l + k * v * v) / (n * v * v)).to_degrees()
 }
 
@@ -242,20 +251,7 @@ fn step_figures(kind: GeometryKind, amp_deg: f64, trace: &Trace) -> Vec<(&'stati
     let r_ss = mean(tail.iter().map(|x| x.kin.yaw_rate_radps));
     let v = mean(tail.iter().map(|x| x.kin.v_mps));
     let g = mean(tail.iter().map(|x| x.kin.gamma_rad));
-    let car = VehicleParams::car(kind, v, "");
-    let l = car.wheelbase_m;
-    let k = understeer_gradient(
-        car.mass_kg,
-        l,
-        car.cg_ahead_of_rear_m,
-        2.0 * CAR_CF,
-        2.0 * CAR_CR,
-    );
-    let n = if kind == GeometryKind::Explicit {
-        2.0
-    } else {
-        1.0
-    };
+    let (l, k, n) = bicycle(kind, v);
     let r_theory = n * v * g / (l + k * v * v);
     let t50 = START_S + 0.5 * amp_deg / STEP_RATE_DEGPS;
     let t90 = s
@@ -1009,6 +1005,10 @@ fn write_report(
         let hi = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         (lo, hi)
     };
+    // The smallest and largest of `f` over some runs.
+    let range_of = |rs: &[&TransientRun], f: &dyn Fn(&TransientRun) -> f64| {
+        range(&rs.iter().map(|r| f(r)).collect::<Vec<_>>())
+    };
     let worse = |xs: &[f64]| xs.iter().filter(|&&x| x > 1.0).count();
     let step_err: Vec<f64> = runs
         .iter()
@@ -1019,18 +1019,8 @@ fn write_report(
         .iter()
         .filter(|r| r.manoeuvre.starts_with("sine"))
         .collect();
-    let (alag_lo, alag_hi) = range(
-        &sines
-            .iter()
-            .map(|r| r.figure("alpha_lag_deg"))
-            .collect::<Vec<_>>(),
-    );
-    let (blag_lo, blag_hi) = range(
-        &sines
-            .iter()
-            .map(|r| r.figure("beta_lag_deg"))
-            .collect::<Vec<_>>(),
-    );
+    let (alag_lo, alag_hi) = range_of(&sines, &|r| r.figure("alpha_lag_deg"));
+    let (blag_lo, blag_hi) = range_of(&sines, &|r| r.figure("beta_lag_deg"));
     let dyn_ratio: Vec<f64> = sines
         .iter()
         .map(|r| r.figure("k_alpha_dynamic") / r.k_steady.0)
@@ -1078,18 +1068,8 @@ fn write_report(
             )
         });
     let steps: Vec<&TransientRun> = runs.iter().filter(|r| r.manoeuvre == "step").collect();
-    let (bplo, bphi) = range(
-        &steps
-            .iter()
-            .map(|r| r.figure("k_beta_max") / r.k_steady.1)
-            .collect::<Vec<_>>(),
-    );
-    let (aplo, aphi) = range(
-        &steps
-            .iter()
-            .map(|r| r.figure("k_alpha_max") / r.k_steady.0)
-            .collect::<Vec<_>>(),
-    );
+    let (bplo, bphi) = range_of(&steps, &|r| r.figure("k_beta_max") / r.k_steady.1);
+    let (aplo, aphi) = range_of(&steps, &|r| r.figure("k_alpha_max") / r.k_steady.0);
     let _ = writeln!(md, "- **Step steer settles on the linear bicycle model**: steady yaw rate within {:+.2} % to {:+.2} % of r = n V γ/(L + K V²) (K = {:.3e} rad/(m/s²), n = 2 for ES) over the 3 geometries at {speed_text} (the largest departure, {}, where the small-angle model's own error is of order γ²). On the way there the slip is no fixed share of γ: β/γ peaks at {}–{} × the steady k_β just after the ramp (the front tyres alone start the yaw), while α/γ rises without overshoot to {}–{} × k_α.", 100.0 * slo, 100.0 * shi, understeer_gradient(1500.0, 2.6, 1.43, 2.0 * CAR_CF, 2.0 * CAR_CR), worst_step, fixed(bplo, 2), fixed(bphi, 2), fixed(aplo, 3), fixed(aphi, 3));
     let (dlo, dhi) = range(&dyn_ratio);
     let (dblo, dbhi) = range(&dyn_ratio_b);
@@ -1140,18 +1120,11 @@ fn write_report(
         .iter()
         .filter(|r| r.manoeuvre == "lane change")
         .collect();
-    let (clo, _) = range(
-        &lanes
-            .iter()
-            .map(|r| r.figure("cone_clearance_min_m"))
-            .collect::<Vec<_>>(),
-    );
-    let (_, ahi) = range(
-        &lanes
-            .iter()
-            .map(|r| r.figure("lat_accel_max_mps2"))
-            .collect::<Vec<_>>(),
-    );
+    let (clo, _) = range_of(&lanes, &|r| r.figure("cone_clearance_min_m"));
+    let (_, ahi) = range_of(&lanes, &|r| r.figure("lat_accel_max_mps2"));
+    let (lane_lo, lane_hi) = range_of(&lanes, &|r| {
+        pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m
+    });
     let hits: Vec<String> = lanes
         .iter()
         .filter(|r| r.figure("cone_clearance_min_m") < 0.0)
@@ -1164,7 +1137,7 @@ fn write_report(
             )
         })
         .collect();
-    let _ = writeln!(md, "- **Double lane change**: the percentage model with the steady-turn k cuts the ideal error to {}–{} of it (largest |a_y| {} m/s²). {}", fixed(range(&lanes.iter().map(|r| pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()).0, 3), fixed(range(&lanes.iter().map(|r| pct(&r.out_of_sample) / r.in_sample.ideal_final_error_m).collect::<Vec<_>>()).1, 3), fixed(ahi, 2), if hits.is_empty() { format!("The pure-pursuit follower stays inside the cones (smallest clearance {} m).", fixed(clo, 3)) } else { format!("The pure-pursuit follower stays inside the cones except {} (it cuts the offset lane's corners: a cone hit, an invalid run in ISO 3888-1 terms).", hits.join(", ")) });
+    let _ = writeln!(md, "- **Double lane change**: the percentage model with the steady-turn k cuts the ideal error to {}–{} of it (largest |a_y| {} m/s²). {}", fixed(lane_lo, 3), fixed(lane_hi, 3), fixed(ahi, 2), if hits.is_empty() { format!("The pure-pursuit follower stays inside the cones (smallest clearance {} m).", fixed(clo, 3)) } else { format!("The pure-pursuit follower stays inside the cones except {} (it cuts the offset lane's corners: a cone hit, an invalid run in ISO 3888-1 terms).", hits.join(", ")) });
     let car_sw: Vec<&Swing> = sw.iter().filter(|s| s.vehicle == "reference car").collect();
     if let (Some(lo), Some(hi)) = (
         car_sw
