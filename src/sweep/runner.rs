@@ -228,6 +228,7 @@ fn execute_chunk(
     opts: &SweepOptions,
     runs_dir: &Path,
     threads: usize,
+    bar: &indicatif::ProgressBar,
 ) -> Result<Vec<Row>> {
     let prepared: Vec<Prepared> = runs.par_iter().map(|r| prepare(plan, r)).collect();
     let ready = |i: usize| match &prepared[i] {
@@ -241,6 +242,7 @@ fn execute_chunk(
             Prepared::Invalid(status) => {
                 out[i] = Some((blank_row(plan, runs[i], status), 0, false));
                 valid.push(None);
+                bar.inc(1);
             }
             Prepared::Ready(s) => valid.push(Some(settings(s))),
         }
@@ -251,11 +253,13 @@ fn execute_chunk(
         .map(|members| {
             let scenarios: Vec<&Scenario> = members.iter().map(|&i| ready(i)).collect();
             let specs: Vec<&RunSpec> = members.iter().map(|&i| runs[i]).collect();
-            members
+            let rows: Vec<(usize, Result<Row>)> = members
                 .iter()
                 .copied()
                 .zip(run_batch(plan, &specs, &scenarios, opts, runs_dir))
-                .collect()
+                .collect();
+            bar.inc(members.len() as u64);
+            rows
         })
         .collect();
     for (i, r) in done.into_iter().flatten() {
@@ -282,7 +286,8 @@ pub fn run_sweep(plan: &Plan, opts: &SweepOptions) -> Result<(PathBuf, SweepStat
 }
 
 /// [`run_sweep`] that can be given up: `keep_going` is asked before each
-/// chunk of runs (threads × [`MAX_BATCH`]); when it says `false` the
+/// chunk of runs (threads × [`MAX_BATCH`], four times that without
+/// `--traces`); when it says `false` the
 /// partial rows are removed, nothing is written, and the result is `None`.
 pub fn run_sweep_while(
     plan: &Plan,
@@ -320,9 +325,13 @@ pub fn run_sweep_while(
         indicatif::ProgressBar::hidden()
     };
     let threads = pool.current_num_threads();
-    // A chunk fills every thread with a full batch; rows are written after
-    // each chunk, so memory holds at most one chunk of traces.
-    let chunk = threads * MAX_BATCH;
+    // Rows are written after each chunk. With `--traces` a chunk fills every
+    // thread with one full batch, so memory holds at most one batch of
+    // traces per thread. Streamed runs keep a few floats per sample, so a
+    // chunk holds four batches per thread: rayon then hands the batches to
+    // whichever thread is free, and a thread slowed by the machine no
+    // longer holds the other at the chunk's end.
+    let chunk = threads * MAX_BATCH * if opts.traces { 1 } else { 4 };
     let mut stats = SweepStats {
         runs: 0,
         failed: 0,
@@ -337,13 +346,12 @@ pub fn run_sweep_while(
             std::fs::remove_file(&tmp).at(&tmp)?;
             return Ok(None);
         }
-        let results = pool.install(|| execute_chunk(plan, part, opts, &runs_dir, threads))?;
+        let results = pool.install(|| execute_chunk(plan, part, opts, &runs_dir, threads, &bar))?;
         for (line, steps, ok) in results {
             out.write_all(line.as_bytes()).at(&tmp)?;
             stats.runs += 1;
             stats.failed += usize::from(!ok);
             stats.vehicle_steps += steps;
-            bar.inc(1);
         }
     }
     bar.finish_and_clear();
