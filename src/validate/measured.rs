@@ -703,7 +703,7 @@ fn slalom_rows(f: &Fitted, raw: &[Prediction]) -> Vec<Vec<String>> {
 /// One sentence on a calibration's slalom prediction.
 fn slalom_sentence(f: &Fitted, raw: &[Prediction]) -> String {
     format!(
-        "{:.3} m RMS path error and {:.2} °/s RMS yaw rate (mean over the slaloms), against {:.3} m for the uncalibrated vehicle, {:.3} m and {:.2} °/s for the paper's ideal model with the logged steering, {:.3} m with the calibrated steering gain, and {:.3} m, {:.2} °/s for the percentage model (k_α = {}, k_β = {}, fitted on the calibration circles)",
+        "{:.3} m RMS path error and {:.2} °/s RMS yaw rate (mean over the slaloms), against {:.3} m for the uncalibrated vehicle, {:.3} m and {:.2} °/s for the paper's ideal model with the logged steering, {:.3} m with the calibrated steering gain, and {:.3} m, {:.2} °/s for the percentage model (k_α = {}, k_β = {}, fitted on the calibration circles as read with the calibrated steering gain, which takes up part of the apparent slip)",
         mean_of(&f.slaloms, |p| p.rms_path_error_m),
         mean_of(&f.slaloms, |p| p.rms_yaw_rate_error_degps),
         mean_of(raw, |p| p.rms_path_error_m),

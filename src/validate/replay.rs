@@ -142,7 +142,7 @@ pub fn report(scenarios_dir: &Path, _size: Size) -> Result<Report> {
     let _ = writeln!(md, "## Findings\n");
     let _ = writeln!(md, "- Largest replay error over every scenario in `scenarios/` and the transient runs (steering steps of up to 12°, a speed-up from 5 to 9 m/s): **{:.2e} of the distance travelled** (acceptance bound 1e-3).", worst);
     let _ = writeln!(md, "- Eq. (1), (3) and (5) are therefore consistent with the measurement conventions, including the articulated model's γ̇ term (transient_articulated) and patch crossings (mine_turn, patch_crossing). Nothing in the paper's equations had to be corrected; the only care needed was on our side: slip angles are unwrapped along the trace, since a spinning vehicle passes ±180°.");
-    let _ = writeln!(md, "- The ideal dead reckoning (eq. (2)/(4)/(6), what odometry believes) drifts by metres over the same runs: that drift is the positioning error the paper studies. On the transient runs the percentage model's k is fitted over t ≥ 16 s, at 9 m/s, and applied to a run driven mostly at 5 m/s: that is why it doubles the ideal error there (transients.md takes it apart).\n");
+    let _ = writeln!(md, "- The ideal dead reckoning (eq. (2)/(4)/(6), what odometry believes) drifts by metres over the same runs: that drift is the positioning error the paper studies. On the transient runs the percentage model's k is fitted over t ≥ 16 s, at 9 m/s, and applied to the whole run, its 5 m/s part too (k grows as V²): that is why it doubles the ideal error there (transients.md takes it apart).\n");
     let _ = writeln!(md, "![replay error](kinematic_replay/replay.svg)\n");
     md.push_str(&md_table(&header, &rows));
     let _ = writeln!(md, "\nData: `kinematic_replay/replay.csv`.");

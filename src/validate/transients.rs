@@ -1149,10 +1149,19 @@ fn write_report(
             .map(|s| s.alpha_deg.abs().max(s.beta_deg.abs()))
             .reduce(f64::max),
     ) {
+        // The other vehicles of the table (the loader), for the largest slip.
+        let others_hi = sw
+            .iter()
+            .filter(|s| s.vehicle != "reference car")
+            .map(|s| s.alpha_deg.abs().max(s.beta_deg.abs()))
+            .reduce(f64::max);
+        let others = others_hi.map_or(String::new(), |h| {
+            format!(" (the reference car; the loader of the table below reaches {h:.4}°)")
+        });
         let rates: Vec<f64> = car_sw.iter().map(|s| s.rate_degps).collect();
         let vs: Vec<f64> = car_sw.iter().map(|s| s.speed_mps).collect();
         let (elo, ehi) = range(&car_sw.iter().map(|s| s.expected_deg).collect::<Vec<_>>());
-        let _ = writeln!(md, "- **RS articulation at walking pace: the slip is not atan(l₁ γ̇ / V).** Swinging at {} at {}, the measured |α|, |β| stay within {} while atan(l₁|γ̇|/V) is {}: the frames follow eq. (4)'s γ̇ term (the rear frame yaws by −l₁γ̇/(l₁ cos γ + l₂)), which needs no lateral sliding of either axle; what slip there is grows with V γ̇ (the lateral acceleration of the swing), not with γ̇/V. atan(l₁ γ̇/V) is the slip of a front axle that slides sideways at l₁ γ̇ while the rear frame holds its heading — the *apparent* slip α − β that a model without the γ̇ term would need to close the path, not a tyre slip angle (table below).", span(range(&rates).0, range(&rates).1, 0, " deg/s"), span(range(&vs).0, range(&vs).1, 1, " m/s"), span(lo, hi, 4, "°"), span(elo, ehi, 1, "°"));
+        let _ = writeln!(md, "- **RS articulation at walking pace: the slip is not atan(l₁ γ̇ / V).** Swinging at {} at {}, the measured |α|, |β| stay within {}{others} while atan(l₁|γ̇|/V) is {}: the frames follow eq. (4)'s γ̇ term (the rear frame yaws by −l₁γ̇/(l₁ cos γ + l₂)), which needs no lateral sliding of either axle; what slip there is grows with V γ̇ (the lateral acceleration of the swing), not with γ̇/V. atan(l₁ γ̇/V) is the slip of a front axle that slides sideways at l₁ γ̇ while the rear frame holds its heading — the *apparent* slip α − β that a model without the γ̇ term would need to close the path, not a tyre slip angle (table below).", span(range(&rates).0, range(&rates).1, 0, " deg/s"), span(range(&vs).0, range(&vs).1, 1, " m/s"), span(lo, hi, 4, "°"), span(elo, ehi, 1, "°"));
     }
     let _ = writeln!(md, "- **Why kinematic_replay.md's percentage model has {} m against ideal's {} m on `transient_ackermann`: k is fitted where the run is fastest.** That report fits k over t ≥ 16 s, where the car holds γ = 2° at 9 m/s; k grows as V²/(L + K V²), so that k (k_α = {}, a steady 2° turn at 9 m/s gives {}) is {} × the k of the 8° turn at 5 m/s ({}; bicycle model: {} ×) that covers {} % of the distance. Over-predicting the slip by a factor {} there, the model's error is about ({} − 1) × the slip effect, roughly twice what ignoring slip costs. With the 5 m/s steady-turn k the same trace gives {} m, and k fitted over the whole run {} m (k_α = {}). Not phase lag: with the k of a steady state at its own speed a fixed k cuts the ideal error {}-fold on this run.",
         fixed(ex.committed.0, 2), fixed(ex.ideal_m, 2), fixed(ex.committed.1 .0, 4), fixed(ex.steady_9.0, 4), fixed(ex.committed.1 .0 / ex.steady_5.1 .0, 2), fixed(ex.steady_5.1 .0, 4), fixed(ex.bicycle_ratio, 2), fixed(100.0 * ex.share_at_5, 0), fixed(ex.committed.1 .0 / ex.steady_5.1 .0, 1), fixed(ex.committed.1 .0 / ex.steady_5.1 .0, 1), fixed(ex.steady_5.0, 3), fixed(ex.whole_run.0, 3), fixed(ex.whole_run.1 .0, 4), fixed(ex.ideal_m / ex.steady_5.0, 0));
