@@ -1,14 +1,11 @@
 //! `cosim calibrate` recovers a known tyre stiffness from logs that cosim
 //! made, and `cosim predict` with the calibrated scenario follows them.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
-use assert_cmd::Command;
+mod common;
 
-fn cosim() -> Command {
-    Command::cargo_bin("cosim").unwrap()
-}
+use common::cosim;
 
 const SPEC: &str = "LogSpec(
     header: true,
@@ -23,31 +20,6 @@ const SPEC: &str = "LogSpec(
     steady: (settle_s: 3.0),
 )
 ";
-
-/// The pose and steering of a trace.csv at 30 Hz, as a log.
-fn log_of(trace: &str) -> String {
-    let mut lines = trace.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let at = |n: &str| header.iter().position(|h| *h == n).unwrap();
-    let cols = [
-        at("t_s"),
-        at("x_m"),
-        at("y_m"),
-        at("theta_deg"),
-        at("gamma_deg"),
-    ];
-    let mut out = String::from("t_s,x_m,y_m,yaw_deg,steer_deg\n");
-    let mut next = 0.0;
-    for l in lines {
-        let c: Vec<&str> = l.split(',').collect();
-        let t: f64 = c[cols[0]].parse().unwrap();
-        if t + 1e-9 >= next {
-            next += 1.0 / 30.0;
-            let _ = writeln!(out, "{}", cols.map(|i| c[i]).join(","));
-        }
-    }
-    out
-}
 
 /// Two 8 s circles (R = 3 m at 1.5 and 2.5 m/s) of the §5.2 Ackermann
 /// vehicle with cornering stiffness 7850 N/rad on both axles, logged at
@@ -90,11 +62,44 @@ fn circle_logs(d: &Path, duration: &str, speeds: &[&str]) -> Vec<std::path::Path
             .success();
         let trace = std::fs::read_to_string(d.join("runs").join(&name).join("trace.csv")).unwrap();
         let log = d.join(format!("{name}.csv"));
-        std::fs::write(&log, log_of(&trace)).unwrap();
+        std::fs::write(&log, common::log_from_trace(&trace, 30.0, 0.0, 0.0)).unwrap();
         logs.push(log);
     }
     std::fs::write(d.join("spec.ron"), SPEC).unwrap();
     logs
+}
+
+/// Runs `cosim calibrate` on `d`'s calib.ron and spec.ron over `logs`
+/// into `d/cal`; returns that folder and what the command printed.
+fn calibrate_in(d: &Path, logs: &[std::path::PathBuf]) -> (std::path::PathBuf, String) {
+    let out = d.join("cal");
+    let run = cosim()
+        .arg("calibrate")
+        .arg(d.join("calib.ron"))
+        .arg("--logs")
+        .args(logs)
+        .arg("--spec")
+        .arg(d.join("spec.ron"))
+        .arg("-o")
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8_lossy(&run.get_output().stdout).to_string();
+    (out, stdout)
+}
+
+/// The fitted value of free parameter `row` (1-based) in `out/parameters.csv`.
+fn fitted(out: &Path, row: usize) -> f64 {
+    std::fs::read_to_string(out.join("parameters.csv"))
+        .unwrap()
+        .lines()
+        .nth(row)
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap()
 }
 
 #[test]
@@ -107,31 +112,9 @@ fn calibrate_recovers_a_known_stiffness() {
         "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 4000.0), (field: \"vehicle.front_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0, start: 12000.0)], max_evaluations: 200)",
     )
     .unwrap();
-    let out = d.join("cal");
-    cosim()
-        .arg("calibrate")
-        .arg(d.join("calib.ron"))
-        .arg("--logs")
-        .args(&logs)
-        .arg("--spec")
-        .arg(d.join("spec.ron"))
-        .arg("-o")
-        .arg(&out)
-        .assert()
-        .success();
+    let (out, _) = calibrate_in(d, &logs);
     let params = std::fs::read_to_string(out.join("parameters.csv")).unwrap();
-    let value = |row: usize| -> f64 {
-        params
-            .lines()
-            .nth(row)
-            .unwrap()
-            .split(',')
-            .nth(1)
-            .unwrap()
-            .parse()
-            .unwrap()
-    };
-    let (rear, front) = (value(1), value(2));
+    let (rear, front) = (fitted(&out, 1), fitted(&out, 2));
     eprintln!(
         "stiffness fitted: rear {rear}, front {front} N/rad\n{params}\n{}",
         std::fs::read_to_string(out.join("report.md")).unwrap()
@@ -186,19 +169,7 @@ fn candidates_that_fail_the_check_are_refused() {
         "Calibration(scenario: \"base.ron\", free: [(field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 1e7, start: 4000.0)], max_evaluations: 15)",
     )
     .unwrap();
-    let out = d.join("cal");
-    let run = cosim()
-        .arg("calibrate")
-        .arg(d.join("calib.ron"))
-        .arg("--logs")
-        .args(&logs)
-        .arg("--spec")
-        .arg(d.join("spec.ron"))
-        .arg("-o")
-        .arg(&out)
-        .assert()
-        .success();
-    let stdout = String::from_utf8_lossy(&run.get_output().stdout).to_string();
+    let (out, stdout) = calibrate_in(d, &logs);
     let refused: u64 = stdout
         .split(" evaluations (")
         .nth(1)
@@ -206,16 +177,7 @@ fn candidates_that_fail_the_check_are_refused() {
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("no refusal count in {stdout}"));
     assert!(refused >= 1, "{stdout}");
-    let params = std::fs::read_to_string(out.join("parameters.csv")).unwrap();
-    let rear: f64 = params
-        .lines()
-        .nth(1)
-        .unwrap()
-        .split(',')
-        .nth(1)
-        .unwrap()
-        .parse()
-        .unwrap();
+    let rear = fitted(&out, 1);
     assert!((rear / 7850.0 - 1.0).abs() < 0.05, "rear {rear}");
     cosim()
         .arg("check")

@@ -2,11 +2,12 @@
 //! with their file and row, a cosim-made log gives back the slip angles
 //! that the physics produced, and the committed Hunter SE logs all read.
 
+mod common;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-use rand::{Rng, SeedableRng};
 
 fn cosim() -> Command {
     Command::cargo_bin("cosim").unwrap()
@@ -191,43 +192,11 @@ fn bad_specs_are_located() {
 }
 
 fn write_cosim_log(trace_csv: &str, path: &Path, rate_hz: f64, sigma_m: f64, sigma_deg: f64) {
-    let mut rng = rand::rngs::StdRng::seed_from_u64(12);
-    let mut gauss = move || {
-        // Box–Muller.
-        let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    };
-    let mut lines = trace_csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let at = |n: &str| header.iter().position(|h| *h == n).unwrap();
-    let (it, ix, iy, ith, ig) = (
-        at("t_s"),
-        at("x_m"),
-        at("y_m"),
-        at("theta_deg"),
-        at("gamma_deg"),
-    );
-    let mut out = String::from("t_s,x_m,y_m,yaw_deg,steer_deg\n");
-    let mut next_t = 0.0;
-    for l in lines {
-        let c: Vec<f64> = l
-            .split(',')
-            .map(|x| x.parse().unwrap_or(f64::NAN))
-            .collect();
-        if c[it] + 1e-9 >= next_t {
-            next_t += 1.0 / rate_hz;
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{}",
-                c[it],
-                c[ix] + sigma_m * gauss(),
-                c[iy] + sigma_m * gauss(),
-                c[ith] + sigma_deg * gauss(),
-                c[ig]
-            );
-        }
-    }
-    std::fs::write(path, out).unwrap();
+    std::fs::write(
+        path,
+        common::log_from_trace(trace_csv, rate_hz, sigma_m, sigma_deg),
+    )
+    .unwrap();
 }
 
 /// `cosim log` on a log that cosim wrote — the rear-axle pose of a

@@ -160,3 +160,50 @@ pub fn assert_located(msg: &str, file: &std::path::Path, what: &str) {
         "{what}: no LINE:COL: in {msg}"
     );
 }
+
+/// A trace.csv as a log (`t_s,x_m,y_m,yaw_deg,steer_deg`): the rear-axle
+/// pose and γ sampled at `rate_hz`, with seeded white noise of `sigma_m`
+/// on x and y and `sigma_deg` on the heading (Box–Muller; none where the
+/// σ is 0, and the cell is then copied as the trace wrote it).
+pub fn log_from_trace(trace_csv: &str, rate_hz: f64, sigma_m: f64, sigma_deg: f64) -> String {
+    use rand::{Rng, SeedableRng};
+    use std::fmt::Write as _;
+    let mut rng = rand::rngs::StdRng::seed_from_u64(12);
+    let mut gauss = move || {
+        let (u, v): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    };
+    let mut noisy = |cell: &str, sigma: f64| {
+        if sigma == 0.0 {
+            cell.to_string()
+        } else {
+            (cell.parse::<f64>().unwrap_or(f64::NAN) + sigma * gauss()).to_string()
+        }
+    };
+    let mut lines = trace_csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (it, ix, iy, ith, ig) = (
+        at("t_s"),
+        at("x_m"),
+        at("y_m"),
+        at("theta_deg"),
+        at("gamma_deg"),
+    );
+    let mut out = String::from("t_s,x_m,y_m,yaw_deg,steer_deg\n");
+    let mut next_t = 0.0;
+    for l in lines {
+        let c: Vec<&str> = l.split(',').collect();
+        let t: f64 = c[it].parse().unwrap();
+        if t + 1e-9 >= next_t {
+            next_t += 1.0 / rate_hz;
+            let (x, y, th) = (
+                noisy(c[ix], sigma_m),
+                noisy(c[iy], sigma_m),
+                noisy(c[ith], sigma_deg),
+            );
+            let _ = writeln!(out, "{},{x},{y},{th},{}", c[it], c[ig]);
+        }
+    }
+    out
+}
