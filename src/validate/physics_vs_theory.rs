@@ -77,13 +77,86 @@ pub struct Findings {
 }
 
 /// Builds the report.
-pub fn report(size: Size) -> Result<Report> {
-    let mut files: Vec<(String, String)> = Vec::new();
-    let mut steady_anchor = BTreeMap::new();
-    let mut step_anchor = BTreeMap::new();
-    let mut saturation_anchor = f64::NAN;
+/// Per geometry and target radius: (V, [α, β, R] simulated, [α, β, R] theory).
+type Curve = Vec<(f64, [f64; 3], [f64; 3])>;
 
-    // 1. Steady state against theory.
+/// Files written beside the report: (file name, contents).
+type Files = Vec<(String, String)>;
+
+/// Section 1, the steady state against the linear theory.
+struct Steady {
+    /// The drift test's figures, by geometry.
+    anchor: BTreeMap<String, SteadyAnchor>,
+    /// Largest |error| of α, β or R at a_y ≤ 0.1 g (%).
+    worst_linear: f64,
+    /// The same for R from eq. (1)/(3)/(5) at the theory's slip (%).
+    worst_exact: f64,
+    /// Largest |error| of α or β alone (%).
+    worst_slip: f64,
+    /// The table, markdown.
+    table: String,
+    /// Each geometry's figure file.
+    svgs: Vec<(GeometryKind, String)>,
+}
+
+/// Builds the report.
+pub fn report(size: Size) -> Result<Report> {
+    let mut files: Files = Vec::new();
+    let steady = steady_state(size, &mut files)?;
+    let (step_anchor, worst_halving, convergence_table) = convergence(size, &mut files)?;
+    let (saturation_anchor, worst_excess) = saturation(size, &mut files)?;
+    let anchors = Anchors {
+        steady: steady.anchor,
+        time_step: step_anchor,
+        saturation_mu_0_5_gamma_12_ay_over_mu_g: saturation_anchor,
+    };
+    if size == Size::Quick {
+        return Ok(Report::quick(
+            "physics_vs_theory",
+            "Physics against theory",
+            &anchors,
+        ));
+    }
+    let findings = Findings {
+        worst_small_angle_pct: steady.worst_linear,
+        worst_exact_radius_pct: steady.worst_exact,
+        worst_slip_pct: steady.worst_slip,
+        worst_halving_pct: worst_halving,
+        saturation_excess_pct: 100.0 * worst_excess.max(0.0),
+        anchors,
+    };
+    let mut figures = String::new();
+    for (kind, file) in &steady.svgs {
+        let _ = writeln!(
+            figures,
+            "![steady state, {}](physics_vs_theory/{file})\n",
+            kind.name()
+        );
+    }
+    let markdown = placeholders::render(
+        "physics_vs_theory",
+        TEMPLATE,
+        &findings,
+        &[
+            ("car_cf_kn", format!("{}", CAR_CF / 1000.0)),
+            ("car_cr_kn", format!("{}", CAR_CR / 1000.0)),
+            ("steady_figures", figures),
+            ("steady_table", steady.table),
+            ("convergence_table", convergence_table),
+        ],
+    )?;
+    Ok(Report::from_findings(
+        "physics_vs_theory",
+        markdown,
+        files,
+        &findings,
+    ))
+}
+
+/// 1. Steady state against theory: every geometry over speed × radius,
+/// steady_state.csv and a figure per geometry.
+fn steady_state(size: Size, files: &mut Files) -> Result<Steady> {
+    let mut steady_anchor = BTreeMap::new();
     let speeds = size.pick(vec![2.0, 4.0, 6.0, 8.0, 10.0], vec![8.0]);
     let radii = size.pick(vec![20.0, 40.0, 80.0], vec![40.0]);
     let mut cases = Vec::new();
@@ -110,7 +183,6 @@ pub fn report(size: Size) -> Result<Report> {
     let mut worst_exact: f64 = 0.0;
     let mut worst_slip: f64 = 0.0;
     // Per geometry and target radius: (V, [α, β, R] simulated, [α, β, R] theory).
-    type Curve = Vec<(f64, [f64; 3], [f64; 3])>;
     let mut curves: Vec<Vec<Curve>> = vec![vec![Vec::new(); radii.len()]; GeometryKind::ALL.len()];
     for (&(kind, v, r), s) in cases.iter().zip(&results) {
         let (m, l, x) = (1500.0, 2.6, 1.43);
@@ -213,6 +285,23 @@ pub fn report(size: Size) -> Result<Report> {
         "R eq. err (%)",
     ];
     files.push(("steady_state.csv".into(), csv_text(&header, &rows)));
+    Ok(Steady {
+        anchor: steady_anchor,
+        worst_linear,
+        worst_exact,
+        worst_slip,
+        table: md_table(&header, &rows),
+        svgs: steady_charts(&radii, &curves, files)?,
+    })
+}
+
+/// Each geometry's α, β and R against V, simulated and theory, one line
+/// per radius; the figure files by geometry.
+fn steady_charts(
+    radii: &[f64],
+    curves: &[Vec<Curve>],
+    files: &mut Files,
+) -> Result<Vec<(GeometryKind, String)>> {
     let mut steady_svgs = Vec::new();
     for (ki, kind) in GeometryKind::ALL.into_iter().enumerate() {
         let panels: Vec<Chart> = [
@@ -254,8 +343,17 @@ pub fn report(size: Size) -> Result<Report> {
         files.push((file.clone(), panels_to_svg(&panels)?));
         steady_svgs.push((kind, file));
     }
+    Ok(steady_svgs)
+}
 
-    // 2. Time-step convergence at V = 8 m/s, R = 40 m.
+/// 2. Time-step convergence at V = 8 m/s, R = 40 m: the drift test's
+/// figures by geometry, the largest change on halving dt (%) and the
+/// table (markdown; convergence.csv the same).
+fn convergence(
+    size: Size,
+    files: &mut Files,
+) -> Result<(BTreeMap<String, StepAnchor>, f64, String)> {
+    let mut step_anchor = BTreeMap::new();
     let dts = size.pick(vec![0.002, 0.001, 0.0005, 0.00025], vec![0.002, 0.001]);
     let mut conv_rows = Vec::new();
     let mut worst_halving: f64 = 0.0;
@@ -315,9 +413,18 @@ pub fn report(size: Size) -> Result<Report> {
         "ΔR to dt/2 (%)",
     ];
     files.push(("convergence.csv".into(), csv_text(&conv_header, &conv_rows)));
+    Ok((
+        step_anchor,
+        worst_halving,
+        md_table(&conv_header, &conv_rows),
+    ))
+}
 
-    // 3. Saturation: a_y against γ at several μ (Fiala tyres, front drive so
-    // that the limit is understeer rather than a spin).
+/// 3. Saturation: a_y against γ at several μ (Fiala tyres, front drive so
+/// that the limit is understeer rather than a spin). The drift test's
+/// a_y/(μ g) at μ = 0.5, γ = 12°, and the largest a_y/(μ g) − 1.
+fn saturation(size: Size, files: &mut Files) -> Result<(f64, f64)> {
+    let mut saturation_anchor = f64::NAN;
     let gammas = size.pick((1..=16).map(|g| g as f64).collect::<Vec<_>>(), vec![12.0]);
     let mus = size.pick(vec![0.2, 0.5, 0.8], vec![0.5]);
     let mut sat_cases = Vec::new();
@@ -387,51 +494,5 @@ pub fn report(size: Size) -> Result<Report> {
         ),
     ));
     files.push(("saturation.svg".into(), charts.to_svg()?));
-
-    let anchors = Anchors {
-        steady: steady_anchor,
-        time_step: step_anchor,
-        saturation_mu_0_5_gamma_12_ay_over_mu_g: saturation_anchor,
-    };
-    if size == Size::Quick {
-        return Ok(Report::quick(
-            "physics_vs_theory",
-            "Physics against theory",
-            &anchors,
-        ));
-    }
-    let findings = Findings {
-        worst_small_angle_pct: worst_linear,
-        worst_exact_radius_pct: worst_exact,
-        worst_slip_pct: worst_slip,
-        worst_halving_pct: worst_halving,
-        saturation_excess_pct: 100.0 * worst_excess.max(0.0),
-        anchors,
-    };
-    let mut figures = String::new();
-    for (kind, file) in &steady_svgs {
-        let _ = writeln!(
-            figures,
-            "![steady state, {}](physics_vs_theory/{file})\n",
-            kind.name()
-        );
-    }
-    let markdown = placeholders::render(
-        "physics_vs_theory",
-        TEMPLATE,
-        &findings,
-        &[
-            ("car_cf_kn", format!("{}", CAR_CF / 1000.0)),
-            ("car_cr_kn", format!("{}", CAR_CR / 1000.0)),
-            ("steady_figures", figures),
-            ("steady_table", md_table(&header, &rows)),
-            ("convergence_table", md_table(&conv_header, &conv_rows)),
-        ],
-    )?;
-    Ok(Report::from_findings(
-        "physics_vs_theory",
-        markdown,
-        files,
-        &findings,
-    ))
+    Ok((saturation_anchor, worst_excess))
 }
