@@ -505,28 +505,148 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     if size == Size::Quick {
         return Ok(Report::quick("slip_percentage", TITLE, &anchors));
     }
+    let fit = Fit::of(&res);
+    let (runs_csv, runs_md, err) = runs_table(&cases, &res, fit);
+    let mut files = vec![("runs.csv".to_string(), runs_csv)];
+    let group_table = group_table(&cases, &res);
+    files.push(("k.svg".into(), k_figure(&cases, &res)?));
 
-    // One fixed pair of percentages for the whole sweep (least squares over
-    // every run's mean slip), and a cornering compliance fitted the same way.
-    let (mut na, mut nb, mut dg) = (0.0, 0.0, 0.0);
-    let (mut ca, mut cb, mut day) = (0.0, 0.0, 0.0);
-    for s in &res {
-        let g = s.steering_deg.to_radians();
-        let (a, b, ay) = (
-            s.alpha_mean_deg.to_radians(),
-            s.beta_mean_deg.to_radians(),
-            s.lat_accel_mean_mps2,
-        );
-        na += a * g;
-        nb += b * g;
-        dg += g * g;
-        ca += a * ay;
-        cb += b * ay;
-        day += ay * ay;
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let per_max = res
+        .iter()
+        .filter_map(|s| s.per_measured)
+        .map(f64::abs)
+        .fold(0.0, f64::max);
+    let friction_runs = group(&cases, &res, 'C');
+    let k_ref = friction_runs
+        .iter()
+        .find(|(c, _)| c.x == 1.0)
+        .map_or(f64::NAN, |(_, s)| k_of(s).0);
+    let friction = friction_runs
+        .iter()
+        .map(|(c, s)| FrictionPoint {
+            mu: c.x,
+            k_alpha_change: k_of(s).0 / k_ref - 1.0,
+            grip_use: s.lat_accel_mean_mps2 / (c.x * 9.81),
+        })
+        .collect();
+    let against = |g: char| AgainstConstant {
+        load_sensitive: spread_of(&cases, &res, g),
+        constant_c: spread_of(&before_cases, &before, g),
+    };
+    let all_k: Vec<(f64, f64)> = res.iter().map(k_of).collect();
+    let all = Spread::of(&all_k);
+    let gammas: Vec<f64> = group(&cases, &res, 'A')
+        .iter()
+        .map(|(_, s)| s.steering_deg)
+        .collect();
+
+    let (oos, oos_files) = super::predictors::out_of_sample()?;
+    files.extend(oos_files);
+
+    let (lhd_csv, lhd_md) = loader_table(&lhd_rows);
+    files.push(("lhd.csv".into(), lhd_csv));
+
+    let findings = Findings {
+        anchors,
+        sweep_a: spread_of(&cases, &res, 'A'),
+        sweep_a_gamma_lo_deg: gammas.iter().copied().fold(f64::INFINITY, f64::min),
+        sweep_a_gamma_hi_deg: gammas.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        sweep_b: spread_of(&cases, &res, 'B'),
+        friction,
+        load: against('D'),
+        cg: against('E'),
+        cg_height: against('G'),
+        tyres: spread_of(&cases, &res, 'F'),
+        ka_lo: all.ka_lo,
+        ka_hi: all.ka_hi,
+        lhd_pair_error: mean_cv(&err.lhd).0,
+        per_max,
+        in_sample: InSample {
+            runs: res.len(),
+            k_alpha: fit.ka,
+            k_beta: fit.kb,
+            fixed_mean: mean_cv(&err.pct).0,
+            fixed_max: max(&err.pct),
+            d_r: fit.d_r,
+            d_f: fit.d_f,
+            compliance_mean: mean_cv(&err.comp).0,
+            compliance_max: max(&err.comp),
+        },
+        oos,
+        lhd: loader_findings(&lhd_rows, &lhd_before),
+        tables: Tables {
+            groups: group_table,
+            runs: runs_md,
+            lhd: lhd_md,
+        },
+    };
+    let markdown = render(&findings)?;
+    Ok(Report::from_findings(
+        "slip_percentage",
+        markdown,
+        files,
+        &findings,
+    ))
+}
+
+/// One fixed pair of percentages for the whole sweep (least squares over
+/// every run's mean slip), and a cornering compliance fitted the same way.
+#[derive(Debug, Clone, Copy)]
+struct Fit {
+    /// kα.
+    ka: f64,
+    /// kβ.
+    kb: f64,
+    /// Rear compliance α/a_y (rad per m/s²).
+    d_r: f64,
+    /// Front compliance β/a_y (rad per m/s²).
+    d_f: f64,
+}
+
+impl Fit {
+    fn of(res: &[Summary]) -> Self {
+        let (mut na, mut nb, mut dg) = (0.0, 0.0, 0.0);
+        let (mut ca, mut cb, mut day) = (0.0, 0.0, 0.0);
+        for s in res {
+            let g = s.steering_deg.to_radians();
+            let (a, b, ay) = (
+                s.alpha_mean_deg.to_radians(),
+                s.beta_mean_deg.to_radians(),
+                s.lat_accel_mean_mps2,
+            );
+            na += a * g;
+            nb += b * g;
+            dg += g * g;
+            ca += a * ay;
+            cb += b * ay;
+            day += ay * ay;
+        }
+        let (ka_fix, kb_fix) = (na / dg, nb / dg);
+        let (d_r, d_f) = (ca / day, cb / day);
+        Self {
+            ka: ka_fix,
+            kb: kb_fix,
+            d_r,
+            d_f,
+        }
     }
-    let (ka_fix, kb_fix) = (na / dg, nb / dg);
-    let (d_r, d_f) = (ca / day, cb / day);
+}
 
+/// Each run's |PER error| (the PER predicted less the measured) of one predictor.
+struct RunErrors {
+    /// The fixed percentages.
+    pct: Vec<f64>,
+    /// The cornering compliance.
+    comp: Vec<f64>,
+    /// The paper's LHD percentages.
+    lhd: Vec<f64>,
+}
+
+/// Every run against the fixed k and the compliance of `fit`: runs.csv,
+/// the same table in markdown, and the errors.
+fn runs_table(cases: &[Case], res: &[Summary], fit: Fit) -> (String, String, RunErrors) {
+    let (ka_fix, kb_fix, d_r, d_f) = (fit.ka, fit.kb, fit.d_r, fit.d_f);
     let mut rows = Vec::new();
     let mut err_pct = Vec::new();
     let mut err_comp = Vec::new();
@@ -534,7 +654,7 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let geom = GeometryKind::Ackermann
         .with_length(2.6, 1.0)
         .expect("valid");
-    for (c, s) in cases.iter().zip(&res) {
+    for (c, s) in cases.iter().zip(res) {
         let g = s.steering_deg.to_radians();
         let (ka, kb) = k_of(s);
         let measured = s.per_measured.unwrap_or(f64::NAN);
@@ -581,15 +701,22 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         "PER fixed k",
         "PER compliance",
     ];
-    let mut files = vec![("runs.csv".to_string(), csv_text(&header, &rows))];
+    let err = RunErrors {
+        pct: err_pct,
+        comp: err_comp,
+        lhd: err_lhd,
+    };
+    (csv_text(&header, &rows), md_table(&header, &rows), err)
+}
 
-    // Per-group spread of k.
+/// The spread of k per sweep, markdown.
+fn group_table(cases: &[Case], res: &[Summary]) -> String {
     let mut groups: Vec<&str> = cases.iter().map(|c| c.group).collect();
     groups.dedup();
     let group_rows: Vec<Vec<String>> = groups
         .iter()
         .map(|g| {
-            let sp = spread_of(&cases, &res, g.chars().next().unwrap_or('A'));
+            let sp = spread_of(cases, res, g.chars().next().unwrap_or('A'));
             let cv = |x: f64| {
                 if sp.runs > 1 {
                     fixed(100.0 * x, 1)
@@ -620,9 +747,13 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
         "kβ CV (%)",
     ];
 
-    // Plots: k against R, against V (with the linear-theory curve), against μ.
+    md_table(&group_header, &group_rows)
+}
+
+/// k against R, against V (with the linear-theory curve), against μ: k.svg.
+fn k_figure(cases: &[Case], res: &[Summary]) -> Result<String> {
     let series = |grp: char, which: usize| -> Vec<(f64, f64)> {
-        group(&cases, &res, grp)
+        group(cases, res, grp)
             .iter()
             .map(|(c, s)| (c.x, if which == 0 { k_of(s).0 } else { k_of(s).1 }))
             .collect()
@@ -669,49 +800,11 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
             vec![],
         ),
     ];
-    files.push(("k.svg".into(), panels_to_svg(&panels)?));
+    panels_to_svg(&panels)
+}
 
-    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-    let per_max = res
-        .iter()
-        .filter_map(|s| s.per_measured)
-        .map(f64::abs)
-        .fold(0.0, f64::max);
-    let friction_runs = group(&cases, &res, 'C');
-    let k_ref = friction_runs
-        .iter()
-        .find(|(c, _)| c.x == 1.0)
-        .map_or(f64::NAN, |(_, s)| k_of(s).0);
-    let friction = friction_runs
-        .iter()
-        .map(|(c, s)| FrictionPoint {
-            mu: c.x,
-            k_alpha_change: k_of(s).0 / k_ref - 1.0,
-            grip_use: s.lat_accel_mean_mps2 / (c.x * 9.81),
-        })
-        .collect();
-    let against = |g: char| AgainstConstant {
-        load_sensitive: spread_of(&cases, &res, g),
-        constant_c: spread_of(&before_cases, &before, g),
-    };
-    let all_k: Vec<(f64, f64)> = res.iter().map(k_of).collect();
-    let all = Spread::of(&all_k);
-    let gammas: Vec<f64> = group(&cases, &res, 'A')
-        .iter()
-        .map(|(_, s)| s.steering_deg)
-        .collect();
-
-    let (oos, oos_files) = super::predictors::out_of_sample()?;
-    files.extend(oos_files);
-
-    let loader = |rows: &[(f64, Summary)]| -> Vec<(f64, f64)> {
-        rows.iter().map(|(_, s)| k_of(s)).collect()
-    };
-    let (now, then) = (
-        Spread::of(&loader(&lhd_rows)),
-        Spread::of(&loader(&lhd_before)),
-    );
-    let ratios: Vec<f64> = loader(&lhd_rows).iter().map(|(a, b)| b / a).collect();
+/// The loader's runs: lhd.csv and the same table in markdown.
+fn loader_table(lhd_rows: &[(f64, Summary)]) -> (String, String) {
     let lhd_header = [
         "V (m/s)",
         "γ (deg)",
@@ -737,60 +830,35 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
             ]
         })
         .collect();
-    files.push(("lhd.csv".into(), csv_text(&lhd_header, &lhd_table)));
+    (
+        csv_text(&lhd_header, &lhd_table),
+        md_table(&lhd_header, &lhd_table),
+    )
+}
 
-    let findings = Findings {
-        anchors,
-        sweep_a: spread_of(&cases, &res, 'A'),
-        sweep_a_gamma_lo_deg: gammas.iter().copied().fold(f64::INFINITY, f64::min),
-        sweep_a_gamma_hi_deg: gammas.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        sweep_b: spread_of(&cases, &res, 'B'),
-        friction,
-        load: against('D'),
-        cg: against('E'),
-        cg_height: against('G'),
-        tyres: spread_of(&cases, &res, 'F'),
-        ka_lo: all.ka_lo,
-        ka_hi: all.ka_hi,
-        lhd_pair_error: mean_cv(&err_lhd).0,
-        per_max,
-        in_sample: InSample {
-            runs: res.len(),
-            k_alpha: ka_fix,
-            k_beta: kb_fix,
-            fixed_mean: mean_cv(&err_pct).0,
-            fixed_max: max(&err_pct),
-            d_r,
-            d_f,
-            compliance_mean: mean_cv(&err_comp).0,
-            compliance_max: max(&err_comp),
-        },
-        oos,
-        lhd: Loader {
-            ka_lo: now.ka_lo,
-            ka_hi: now.ka_hi,
-            kb_lo: now.kb_lo,
-            kb_hi: now.kb_hi,
-            ratio_lo: ratios.iter().copied().fold(f64::INFINITY, f64::min),
-            ratio_hi: ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            constant_c_ka_lo: then.ka_lo,
-            constant_c_ka_hi: then.ka_hi,
-            constant_c_kb_lo: then.kb_lo,
-            constant_c_kb_hi: then.kb_hi,
-        },
-        tables: Tables {
-            groups: md_table(&group_header, &group_rows),
-            runs: md_table(&header, &rows),
-            lhd: md_table(&lhd_header, &lhd_table),
-        },
+/// The loader's k with load-sensitive tyres (`lhd_rows`) and with constant
+/// C_α (`lhd_before`).
+fn loader_findings(lhd_rows: &[(f64, Summary)], lhd_before: &[(f64, Summary)]) -> Loader {
+    let loader = |rows: &[(f64, Summary)]| -> Vec<(f64, f64)> {
+        rows.iter().map(|(_, s)| k_of(s)).collect()
     };
-    let markdown = render(&findings)?;
-    Ok(Report::from_findings(
-        "slip_percentage",
-        markdown,
-        files,
-        &findings,
-    ))
+    let (now, then) = (
+        Spread::of(&loader(lhd_rows)),
+        Spread::of(&loader(lhd_before)),
+    );
+    let ratios: Vec<f64> = loader(lhd_rows).iter().map(|(a, b)| b / a).collect();
+    Loader {
+        ka_lo: now.ka_lo,
+        ka_hi: now.ka_hi,
+        kb_lo: now.kb_lo,
+        kb_hi: now.kb_hi,
+        ratio_lo: ratios.iter().copied().fold(f64::INFINITY, f64::min),
+        ratio_hi: ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        constant_c_ka_lo: then.ka_lo,
+        constant_c_ka_hi: then.ka_hi,
+        constant_c_kb_lo: then.kb_lo,
+        constant_c_kb_hi: then.kb_hi,
+    }
 }
 
 /// The report's markdown: [`TEMPLATE`] filled from `f`.
