@@ -17,6 +17,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::paper::laps::quantiles;
+use super::template::Fill;
 use super::{placeholders, Report, Size};
 use crate::error::IoContext;
 use crate::estimate::{EstimateSummary, Estimator};
@@ -769,35 +770,35 @@ fn hunter(scenarios_dir: &Path, rep: &mut Report) -> Result<()> {
     ];
     rep.files
         .push(("hunter_se.csv".into(), csv_text(&header, &rows)));
-    let _ = writeln!(
+    let table = md_table(
+        &[
+            "log",
+            "V (m/s)",
+            "γ (deg)",
+            "k_α log",
+            "k_β log",
+            "k̂_α",
+            "k̂_β",
+            "k̂_α, gain −10 %",
+            "k̂_β, gain −10 %",
+            "k̂_α, gain −20 %",
+            "k̂_β, gain −20 %",
+        ],
+        &rows,
+    );
+    let text = Fill::new()
+        .set("table", table)
+        .render("lhd_slip_hunter", HUNTER)
+        .map_err(|e| crate::Error::Template(e.to_string()))?;
+    let _ = write!(
         rep.markdown,
-        "\n## The same estimator on the Hunter SE logs\n\n{HUNTER}\n{}",
-        md_table(
-            &[
-                "log",
-                "V (m/s)",
-                "γ (deg)",
-                "k_α log",
-                "k_β log",
-                "k̂_α",
-                "k̂_β",
-                "k̂_α, gain −10 %",
-                "k̂_β, gain −10 %",
-                "k̂_α, gain −20 %",
-                "k̂_β, gain −20 %"
-            ],
-            &rows
-        )
+        "\n## The same estimator on the Hunter SE logs\n\n{text}"
     );
     Ok(())
 }
 
-/// The reading of the Hunter SE table.
-const HUNTER: &str = "The 25 skidpad logs of `data/hunter_se/` — third-party simulator logs (AutoDRIVE, Unity wheel colliders), a vehicle cosim did not make, not a measured one (spec `scenarios/logs/hunter_se.ron`): the logged pose is the fix (10 Hz, σ = 1 cm, 0.5° added), the pose-differentiated speed the odometry, the spec's steering map the steering sensor, read as logged or with a −10 % / −20 % gain error (the sensor reads 0.9 γ, 0.8 γ). `k log` is `cosim log`'s fit of the differentiated slip.
-
-- **What k the estimator reports:** the same as the differentiator, to ≤ 0.002 on every log: k̂_α ≈ 0 (−0.004 to 0.071), k̂_β = 0.14–0.38, all the apparent slip at the front axle, k̂_β growing with speed (0.16 at 0.6 m/s to 0.38 at 3.5 m/s at γ = 6°).
-- **Does a steering-gain error explain it?** Only its speed-independent part. Reading γ with a −10 % gain lowers k̂_β by 0.07–0.10 on every log (the yaw-rate mismatch moves from β̂ into the steering), −20 % by 0.15–0.21; a gain of ≈ 0.85 (−14 to −16 %) takes k̂_β to 0 on the slowest circles (0.6 m/s; extrapolated to V = 0, `simulated_robot.md` finds g = 0.88 from the radii alone), but the growth of ≈ +0.08 per m/s stays in every column. A gain error is one candidate for the V → 0 part (with a wheelbase error, which the filter cannot tell from it); `simulated_robot.md` follows it into the simulator: its wheels' damping can make such a part through tyre slip, but the logs' slip follows the steering without lag, as a gain does and tyre compliance does not, and its cause is left unexplained there. The speed-proportional part is slip (or a speed-dependent steering compliance), not calibration.
-- For the LHD question this is the sign that matters: on a vehicle the filter was not built for, the estimator puts a γ-calibration error into β̂, not α̂ — as on the simulated loader — so a kα ≫ kβ split does not come from the steering sensor.";
+/// The Hunter SE section's text, its table at `{{table}}`.
+const HUNTER: &str = include_str!("lhd_slip_hunter.md");
 
 /// A case's key: its name in ASCII, "−" and "+" spelt out.
 fn slug(name: &str) -> String {
@@ -955,6 +956,26 @@ fn spread_cell(s: Option<Spread>, d: usize) -> String {
 }
 
 fn write(rows: Vec<Row>) -> Result<Report> {
+    let files = vec![("candidates.csv".to_string(), candidates_csv(&rows))];
+    let tables = tables(&rows);
+    let cases = cases(&rows);
+    let findings = findings(&rows, cases, tables)?;
+    let markdown = placeholders::render(
+        "lhd_slip",
+        TEMPLATE,
+        &findings,
+        &[
+            ("table_cases", findings.tables.0.clone()),
+            ("table_tuning", findings.tables.1.clone()),
+        ],
+    )?;
+    Ok(Report::from_findings(
+        "lhd_slip", markdown, files, &findings,
+    ))
+}
+
+/// candidates.csv: every case's emergent and estimated k, unrounded.
+fn candidates_csv(rows: &[Row]) -> String {
     let header = [
         "group",
         "case",
@@ -1002,7 +1023,12 @@ fn write(rows: Vec<Row>) -> Result<Report> {
             ]
         })
         .collect();
-    let files = vec![("candidates.csv".to_string(), csv_text(&header, &csv_rows))];
+    csv_text(&header, &csv_rows)
+}
+
+/// The cases table and the tuning table, markdown.
+fn tables(rows: &[Row]) -> (String, String) {
+    let med = |s: Option<Spread>| s.map(|s| s.1);
     let md_rows: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
@@ -1035,6 +1061,37 @@ fn write(rows: Vec<Row>) -> Result<Report> {
             ]
         })
         .collect();
+    (
+        md_table(
+            &[
+                "group",
+                "case",
+                "γ (deg)",
+                "k_α emergent",
+                "k_β emergent",
+                "k̂_α median [5 %, 95 %]",
+                "k̂_β median [5 %, 95 %]",
+                "NEES median",
+                "note",
+            ],
+            &md_rows,
+        ),
+        md_table(
+            &[
+                "case",
+                "k̂_α median [5 %, 95 %]",
+                "k̂_β median [5 %, 95 %]",
+                "NEES median",
+                "NIS median",
+            ],
+            &tuning,
+        ),
+    )
+}
+
+/// Every case's findings by slug, with its shift from its group's
+/// noise-only reference.
+fn cases(rows: &[Row]) -> BTreeMap<String, CaseFindings> {
     let mut cases: BTreeMap<String, CaseFindings> = rows
         .iter()
         .map(|r| (slug(r.name), CaseFindings::of(r)))
@@ -1054,11 +1111,58 @@ fn write(rows: Vec<Row>) -> Result<Report> {
             c.shift_kb = c.kb.median - b;
         }
     }
-    let c = |name: &str| -> Result<&CaseFindings> {
-        cases
-            .get(&slug(name))
-            .ok_or_else(|| crate::Error::BadInput(format!("lhd_slip: no case {name:?}")))
-    };
+    cases
+}
+
+/// The case named `name` (by its slug) of `cases`.
+fn case_named<'a>(
+    cases: &'a BTreeMap<String, CaseFindings>,
+    name: &str,
+) -> Result<&'a CaseFindings> {
+    cases
+        .get(&slug(name))
+        .ok_or_else(|| crate::Error::BadInput(format!("lhd_slip: no case {name:?}")))
+}
+
+/// The physical cases' largest change of the emergent k from the base case
+/// (the swing against 1 m/s), and the estimate's largest distance from the
+/// emergent k among them.
+fn physical_shifts(
+    cases: &BTreeMap<String, CaseFindings>,
+    base: &CaseFindings,
+) -> Result<(f64, f64)> {
+    let c = |name: &str| case_named(cases, name);
+    let physical = [
+        "σ = 1 m",
+        "articulation 10× softer",
+        "rough ±20 %",
+        "empty bucket",
+    ];
+    let mut physical_shift: f64 = 0.0;
+    let mut physical_tracking: f64 = 0.0;
+    for name in physical {
+        let x = c(name)?;
+        physical_shift = physical_shift
+            .max((x.k_alpha - base.k_alpha).abs())
+            .max((x.k_beta - base.k_beta).abs());
+        physical_tracking = physical_tracking
+            .max((x.ka.median - x.k_alpha).abs())
+            .max((x.kb.median - x.k_beta).abs());
+    }
+    let (swing, v1) = (c("1 m/s, frames swinging ±20°")?, c("1 m/s")?);
+    physical_shift = physical_shift
+        .max((swing.k_alpha - v1.k_alpha).abs())
+        .max((swing.k_beta - v1.k_beta).abs());
+    Ok((physical_shift, physical_tracking))
+}
+
+/// The report's findings from its rows, its cases and its tables.
+fn findings(
+    rows: &[Row],
+    cases: BTreeMap<String, CaseFindings>,
+    tables: (String, String),
+) -> Result<Findings> {
+    let c = |name: &str| case_named(&cases, name);
     let half = |q: &Quantiles| (q.p95 - q.p05) / 2.0;
     let halves = |tram: bool| -> Vec<f64> {
         cases
@@ -1091,27 +1195,7 @@ fn write(rows: Vec<Row>) -> Result<Report> {
                 .map(|c| c.kb.median),
         )
         .collect();
-    let physical = [
-        "σ = 1 m",
-        "articulation 10× softer",
-        "rough ±20 %",
-        "empty bucket",
-    ];
-    let mut physical_shift: f64 = 0.0;
-    let mut physical_tracking: f64 = 0.0;
-    for name in physical {
-        let x = c(name)?;
-        physical_shift = physical_shift
-            .max((x.k_alpha - base.k_alpha).abs())
-            .max((x.k_beta - base.k_beta).abs());
-        physical_tracking = physical_tracking
-            .max((x.ka.median - x.k_alpha).abs())
-            .max((x.kb.median - x.k_beta).abs());
-    }
-    let (swing, v1) = (c("1 m/s, frames swinging ±20°")?, c("1 m/s")?);
-    physical_shift = physical_shift
-        .max((swing.k_alpha - v1.k_alpha).abs())
-        .max((swing.k_beta - v1.k_beta).abs());
+    let (physical_shift, physical_tracking) = physical_shifts(&cases, base)?;
     let closest = rows
         .iter()
         .min_by(|a, b| distance(a).total_cmp(&distance(b)))
@@ -1122,7 +1206,7 @@ fn write(rows: Vec<Row>) -> Result<Report> {
         .min_by(|a, b| distance(a).total_cmp(&distance(b)))
         .expect("tramming cases");
     let tram = c("tramming, noise only")?;
-    let findings = Findings {
+    Ok(Findings {
         seeds: SEEDS,
         spread_lo: span(&halves(false)).0,
         spread_hi: span(&halves(false)).1,
@@ -1164,43 +1248,6 @@ fn write(rows: Vec<Row>) -> Result<Report> {
             .map(|r| (slug(r.name), CaseFindings::of(r)))
             .collect(),
         cases,
-        tables: (
-            md_table(
-                &[
-                    "group",
-                    "case",
-                    "γ (deg)",
-                    "k_α emergent",
-                    "k_β emergent",
-                    "k̂_α median [5 %, 95 %]",
-                    "k̂_β median [5 %, 95 %]",
-                    "NEES median",
-                    "note",
-                ],
-                &md_rows,
-            ),
-            md_table(
-                &[
-                    "case",
-                    "k̂_α median [5 %, 95 %]",
-                    "k̂_β median [5 %, 95 %]",
-                    "NEES median",
-                    "NIS median",
-                ],
-                &tuning,
-            ),
-        ),
-    };
-    let markdown = placeholders::render(
-        "lhd_slip",
-        TEMPLATE,
-        &findings,
-        &[
-            ("table_cases", findings.tables.0.clone()),
-            ("table_tuning", findings.tables.1.clone()),
-        ],
-    )?;
-    Ok(Report::from_findings(
-        "lhd_slip", markdown, files, &findings,
-    ))
+        tables,
+    })
 }
