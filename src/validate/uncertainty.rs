@@ -784,7 +784,59 @@ pub fn report(size: Size) -> Result<Report> {
     }
     let (car_runs, car_design) = run_prior(&PRIORS[0], n_mc, n)?;
     let (pop_runs, pop_design) = run_prior(&PRIORS[1], n_mc, n)?;
-    // Settling: the nominal car at 30 s and 1 ms against the runs' setting.
+    let (settle_k, settle_lead) = settling(&car_runs)?;
+    let car_f = prior_findings(&PRIORS[0], &car_runs, &car_design);
+    let pop_f = prior_findings(&PRIORS[1], &pop_runs, &pop_design);
+
+    let mut files = Vec::new();
+    let tables = result_tables(&car_f, &pop_f, inputs_table(), &mut files);
+    files.push((
+        "samples.csv".into(),
+        samples_csv(&PRIORS[0], n_mc, n, &car_runs),
+    ));
+    files.push((
+        "samples_population.csv".into(),
+        samples_csv(&PRIORS[1], n_mc, n, &pop_runs),
+    ));
+    let runs = (1 + n_mc + n * (k + 1) + 1) * 2 * POINTS.len() * PRIORS.len() - 2 * POINTS.len();
+    let findings = Findings {
+        anchors: anchors(&car_runs.0, &car_runs.2[0]),
+        seed: SEED,
+        runs,
+        duration_s: DURATION_S,
+        dt_s: DT_S,
+        population_dt_s: PRIORS[1].dt_s,
+        window_s: DURATION_S - STEADY_AFTER_S,
+        batch: crate::pipeline::MAX_BATCH,
+        bootstrap_draws: BOOTSTRAP_DRAWS,
+        settle_k_alpha: settle_k,
+        settle_lead,
+        car: car_f,
+        population: pop_f,
+        tables,
+    };
+    let markdown = placeholders::render(
+        "uncertainty",
+        TEMPLATE,
+        &findings,
+        &[
+            ("table_inputs", findings.tables.inputs.clone()),
+            ("table_intervals", findings.tables.intervals.clone()),
+            ("table_first", findings.tables.first.clone()),
+            ("table_total", findings.tables.total.clone()),
+        ],
+    )?;
+    Ok(Report::from_findings(
+        "uncertainty",
+        markdown,
+        files,
+        &findings,
+    ))
+}
+
+/// The nominal car's largest change of kα (relative) and of ES's lead on
+/// running 30 s at 1 ms instead of the runs' setting.
+fn settling(car_runs: &PriorRuns) -> Result<(f64, f64)> {
     let long = evaluate_with(&PRIORS[0], &[None], |p| {
         p.duration_s = 30.0;
         p.steady_after_s = 15.0;
@@ -797,15 +849,61 @@ pub fn report(size: Size) -> Result<Report> {
     let settle_lead = (0..POINTS.len())
         .map(|o| (nominal[o].lead() - long[0][o].lead()).abs())
         .fold(0.0, f64::max);
-    let car_f = prior_findings(&PRIORS[0], &car_runs, &car_design);
-    let pop_f = prior_findings(&PRIORS[1], &pop_runs, &pop_design);
+    Ok((settle_k, settle_lead))
+}
 
-    let mut files = Vec::new();
+/// The inputs of both priors, markdown.
+fn inputs_table() -> String {
+    let inputs_md: Vec<Vec<String>> = INPUTS
+        .iter()
+        .zip(&WIDE_INPUTS)
+        .map(|(a, b)| {
+            let u = |i: &Input| {
+                let scale = if i.key.ends_with("per_rad") {
+                    1e-3
+                } else {
+                    1.0
+                };
+                format!(
+                    "U({}, {})",
+                    fixed(i.low * scale, 2),
+                    fixed(i.high * scale, 2)
+                )
+            };
+            vec![
+                a.name.to_string(),
+                u(a),
+                a.why.to_string(),
+                u(b),
+                b.why.to_string(),
+            ]
+        })
+        .collect();
+    md_table(
+        &[
+            "input",
+            "a given car",
+            "why",
+            "a population across neutral steer",
+            "why",
+        ],
+        &inputs_md,
+    )
+}
+
+/// The intervals and the Sobol' indices of both priors as tables (with
+/// `inputs`, the inputs table), and intervals.csv and indices.csv.
+fn result_tables(
+    car_f: &PriorFindings,
+    pop_f: &PriorFindings,
+    inputs: String,
+    files: &mut Vec<(String, String)>,
+) -> Tables {
     let mut interval_rows = Vec::new();
     let mut index_rows = Vec::new();
     let mut first_md = Vec::new();
     let mut total_md = Vec::new();
-    for (prior, f) in PRIORS.iter().zip([&car_f, &pop_f]) {
+    for (prior, f) in PRIORS.iter().zip([car_f, pop_f]) {
         for op in POINTS {
             let p = &f.points[&op_key(op)];
             for (_, key, _) in OUTPUTS {
@@ -881,39 +979,6 @@ pub fn report(size: Size) -> Result<Report> {
             &index_rows,
         ),
     ));
-    files.push((
-        "samples.csv".into(),
-        samples_csv(&PRIORS[0], n_mc, n, &car_runs),
-    ));
-    files.push((
-        "samples_population.csv".into(),
-        samples_csv(&PRIORS[1], n_mc, n, &pop_runs),
-    ));
-    let inputs_md: Vec<Vec<String>> = INPUTS
-        .iter()
-        .zip(&WIDE_INPUTS)
-        .map(|(a, b)| {
-            let u = |i: &Input| {
-                let scale = if i.key.ends_with("per_rad") {
-                    1e-3
-                } else {
-                    1.0
-                };
-                format!(
-                    "U({}, {})",
-                    fixed(i.low * scale, 2),
-                    fixed(i.high * scale, 2)
-                )
-            };
-            vec![
-                a.name.to_string(),
-                u(a),
-                a.why.to_string(),
-                u(b),
-                b.why.to_string(),
-            ]
-        })
-        .collect();
     let mut h = vec![
         "prior".to_string(),
         "operating point".into(),
@@ -922,65 +987,23 @@ pub fn report(size: Size) -> Result<Report> {
     h.extend(INPUTS.iter().map(|i| short(i.key).to_string()));
     let mut h_first = h.clone();
     h_first.push("Σ S_i".into());
-    let runs = (1 + n_mc + n * (k + 1) + 1) * 2 * POINTS.len() * PRIORS.len() - 2 * POINTS.len();
-    let findings = Findings {
-        anchors: anchors(&car_runs.0, &car_runs.2[0]),
-        seed: SEED,
-        runs,
-        duration_s: DURATION_S,
-        dt_s: DT_S,
-        population_dt_s: PRIORS[1].dt_s,
-        window_s: DURATION_S - STEADY_AFTER_S,
-        batch: crate::pipeline::MAX_BATCH,
-        bootstrap_draws: BOOTSTRAP_DRAWS,
-        settle_k_alpha: settle_k,
-        settle_lead,
-        car: car_f,
-        population: pop_f,
-        tables: Tables {
-            inputs: md_table(
-                &[
-                    "input",
-                    "a given car",
-                    "why",
-                    "a population across neutral steer",
-                    "why",
-                ],
-                &inputs_md,
-            ),
-            intervals: md_table(
-                &[
-                    "prior",
-                    "operating point",
-                    "output",
-                    "nominal car",
-                    "median",
-                    "5 %",
-                    "95 %",
-                ],
-                &interval_rows,
-            ),
-            first: md_table(&h_first, &first_md),
-            total: md_table(&h, &total_md),
-        },
-    };
-    let markdown = placeholders::render(
-        "uncertainty",
-        TEMPLATE,
-        &findings,
-        &[
-            ("table_inputs", findings.tables.inputs.clone()),
-            ("table_intervals", findings.tables.intervals.clone()),
-            ("table_first", findings.tables.first.clone()),
-            ("table_total", findings.tables.total.clone()),
-        ],
-    )?;
-    Ok(Report::from_findings(
-        "uncertainty",
-        markdown,
-        files,
-        &findings,
-    ))
+    Tables {
+        inputs,
+        intervals: md_table(
+            &[
+                "prior",
+                "operating point",
+                "output",
+                "nominal car",
+                "median",
+                "5 %",
+                "95 %",
+            ],
+            &interval_rows,
+        ),
+        first: md_table(&h_first, &first_md),
+        total: md_table(&h, &total_md),
+    }
 }
 
 /// Short input name for table columns.
