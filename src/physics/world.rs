@@ -243,17 +243,7 @@ impl Vehicle {
         };
         self.check(p_r, rot_r, v_r, yaw)?;
         let kin = record.then(|| self.kinematics(bodies));
-        // Rear wheel direction: θ plus the rear wheel angle (−γ for ES),
-        // whose sine and cosine change only with γ.
-        let rear_dir = {
-            if self.rear_gamma_rad != self.gamma_rad {
-                self.rear_gamma_rad = self.gamma_rad;
-                let (s, c) = geometry.rear_wheel_angle_rad(self.gamma_rad).sin_cos();
-                self.rear_cs = (c, s);
-            }
-            let (c, s) = self.rear_cs;
-            Vector::new(rot_r.re * c - rot_r.im * s, rot_r.im * c + rot_r.re * s)
-        };
+        let rear_dir = self.rear_direction(rot_r);
         // The controlled speed: V = |v_r|, the speed of the rear-axle
         // midpoint, signed by its component along the rear wheel direction
         // (negative reversing). That component alone would be V cos α, so
@@ -264,63 +254,10 @@ impl Vehicle {
             v_r.length()
         };
 
-        // Driver: steering command through the actuator's rate limit and lock.
-        let lock = self.spec.max_steering_rad;
-        let path_heading = if matches!(self.steering, SteeringCommand::Pursuit(_)) {
-            rear_dir.y.atan2(rear_dir.x)
-        } else {
-            0.0 // unused by fixed and profiled steering
-        };
-        let command = self.steering_system.output(
-            self.t_s,
-            self.steering
-                .gamma_rad(&geometry, self.t_s, p_r.x, p_r.y, path_heading, lock),
-            self.dt_s,
-        );
-        let max_delta = self.spec.steering_rate_radps * self.dt_s;
-        let delta = (command - self.gamma_rad).clamp(-max_delta, max_delta);
-        self.gamma_rate_radps = delta / self.dt_s;
-        // The actuator reaches the new angle over this step; the step sees its mean.
-        let gamma_step = self.gamma_rad + delta / 2.0;
-        self.gamma_rad += delta;
-        if let (
-            Some(j),
-            Bodies::Articulated {
-                articulation: a, ..
-            },
-        ) = (self.bodies.joint, self.spec.bodies)
-        {
-            if let Some(joint) = joints.get_mut(j, true) {
-                joint.data.set_motor_position(
-                    JointAxis::AngX,
-                    self.gamma_rad,
-                    a.stiffness_nm_per_rad,
-                    a.damping_nms_per_rad,
-                );
-            }
-        }
+        let gamma_step = self.steer(joints, p_r, rear_dir);
 
-        // Speed control of the rear-axle midpoint: V (signed) to the target.
         let target = self.target_speed();
-        let (drive, hold_brakes) = match (&self.speed, self.spec.wheel_spin) {
-            // The motor map: throttle × full torque, as a force at the
-            // rolling radius (the spin path applies it as F·r); 0 brakes.
-            (SpeedSpec::Throttle(p), Some(spin)) => {
-                let throttle = interpolate(p, self.t_s);
-                let torque = throttle * self.spec.motor_torque_nm.unwrap_or(0.0);
-                (torque / spin.rolling_radius_m, Some(throttle == 0.0))
-            }
-            _ => (
-                self.controller.force_n(
-                    target,
-                    speed,
-                    self.controlled_mass_kg,
-                    self.spec.max_drive_force_n,
-                    self.dt_s,
-                ),
-                None,
-            ),
-        };
+        let (drive, hold_brakes) = self.drive_demand(target, speed);
         let n_driven = self.wheels.iter().filter(|w| w.driven).count().max(1) as f64;
 
         // Wheel forces. The wheel angles change only with γ: keep their
@@ -364,43 +301,15 @@ impl Vehicle {
                 &mut gravity,
             );
         } else {
-            for (i, w) in self.wheels.iter().enumerate() {
-                let handle = match w.axle {
-                    Axle::Front => self.bodies.front,
-                    Axle::Rear => self.bodies.rear,
-                };
-                let rb = &bodies[handle];
-                let rot = *rb.rotation();
-                let p = *rb.position() * w.local;
-                // Wheel heading = body rotation ∘ steer angle.
-                let (cd, sd) = self.steer_cs[i];
-                let surface = self.terrain.surface_at(p.x, p.y);
-                gravity[usize::from(w.axle == Axle::Rear)] += surface.gravity_mps2;
-                let fz = self.transfer.normal_load_n(w, &levers, &surface);
-                let f = wheel_force(
-                    w,
-                    &WheelInputs {
-                        heading: Vector::new(rot.re * cd - rot.im * sd, rot.im * cd + rot.re * sd),
-                        velocity_mps: rb.velocity_at_point(p),
-                        fz_n: fz,
-                        mu: surface.mu,
-                        drive_n: if w.driven { drive / n_driven } else { 0.0 },
-                        min_slip_speed_mps: self.spec.min_slip_speed_mps,
-                        rolling_resistance: surface
-                            .rolling_resistance
-                            .unwrap_or(self.spec.rolling_resistance),
-                        dt_s: self.dt_s,
-                    },
-                    &mut self.states[i],
-                );
-                total_force += f.force_n;
-                transfer.add(w.axle, rot, f.force_n);
-                if record {
-                    self.wheel_samples[i] =
-                        f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
-                }
-                bodies[handle].add_force_at_point(f.force_n, p, true);
-            }
+            self.tyre_forces(
+                bodies,
+                drive / n_driven,
+                &levers,
+                &mut transfer,
+                &mut total_force,
+                &mut gravity,
+                record,
+            );
         }
         if let Some(d) = drag.filter(|d| *d > 0.0) {
             let rb = &mut bodies[self.bodies.rear];
@@ -412,23 +321,7 @@ impl Vehicle {
         }
         self.transfer = transfer;
         if self.terrain.is_sloped() {
-            // Weight acts at each body's CG: its mass times the mean in-plane
-            // gravity under its wheels (exact on a uniform slope, a blend
-            // while a body straddles a patch edge).
-            let [front, rear] = gravity;
-            let pulls = if self.bodies.front == self.bodies.rear {
-                [(self.bodies.rear, (front + rear) * (self.rear_mass_kg / 4.0))]
-                    .into_iter()
-                    .chain(None)
-            } else {
-                [(self.bodies.front, front * (self.front_mass_kg / 2.0))]
-                    .into_iter()
-                    .chain(Some((self.bodies.rear, rear * (self.rear_mass_kg / 2.0))))
-            };
-            for (handle, f) in pulls {
-                bodies[handle].add_force(f, true);
-                total_force += f;
-            }
+            self.weight_on_slopes(bodies, gravity, &mut total_force);
         }
 
         Ok(kin.map(|kin| Sample {
@@ -439,6 +332,172 @@ impl Vehicle {
             target_speed_mps: target.0,
             wheels: self.wheel_samples,
         }))
+    }
+
+    /// The rear wheel direction: θ plus the rear wheel angle (−γ for ES),
+    /// whose sine and cosine change only with γ.
+    #[inline]
+    fn rear_direction(&mut self, rot_r: Rotation) -> Vector {
+        if self.rear_gamma_rad != self.gamma_rad {
+            self.rear_gamma_rad = self.gamma_rad;
+            let (s, c) = self
+                .spec
+                .geometry
+                .rear_wheel_angle_rad(self.gamma_rad)
+                .sin_cos();
+            self.rear_cs = (c, s);
+        }
+        let (c, s) = self.rear_cs;
+        Vector::new(rot_r.re * c - rot_r.im * s, rot_r.im * c + rot_r.re * s)
+    }
+
+    /// Driver: the steering command through the actuator's rate limit and
+    /// lock, the articulation's motor set to it; returns the mean steering
+    /// angle over the step. `p_r` and `rear_dir` are the rear axle's
+    /// position and wheel direction.
+    #[inline]
+    fn steer(&mut self, joints: &mut ImpulseJointSet, p_r: Vector, rear_dir: Vector) -> f64 {
+        let geometry = self.spec.geometry;
+        let lock = self.spec.max_steering_rad;
+        let path_heading = if matches!(self.steering, SteeringCommand::Pursuit(_)) {
+            rear_dir.y.atan2(rear_dir.x)
+        } else {
+            0.0 // unused by fixed and profiled steering
+        };
+        let command = self.steering_system.output(
+            self.t_s,
+            self.steering
+                .gamma_rad(&geometry, self.t_s, p_r.x, p_r.y, path_heading, lock),
+            self.dt_s,
+        );
+        let max_delta = self.spec.steering_rate_radps * self.dt_s;
+        let delta = (command - self.gamma_rad).clamp(-max_delta, max_delta);
+        self.gamma_rate_radps = delta / self.dt_s;
+        // The actuator reaches the new angle over this step; the step sees its mean.
+        let gamma_step = self.gamma_rad + delta / 2.0;
+        self.gamma_rad += delta;
+        if let (
+            Some(j),
+            Bodies::Articulated {
+                articulation: a, ..
+            },
+        ) = (self.bodies.joint, self.spec.bodies)
+        {
+            if let Some(joint) = joints.get_mut(j, true) {
+                joint.data.set_motor_position(
+                    JointAxis::AngX,
+                    self.gamma_rad,
+                    a.stiffness_nm_per_rad,
+                    a.damping_nms_per_rad,
+                );
+            }
+        }
+        gamma_step
+    }
+
+    /// Speed control of the rear-axle midpoint, V (signed `speed`) to
+    /// `target`: the drive force, and with the throttle's motor map whether
+    /// the brakes hold (see [`Self::spinning_wheel_forces`]).
+    #[inline]
+    fn drive_demand(&mut self, target: (f64, f64), speed: f64) -> (f64, Option<bool>) {
+        match (&self.speed, self.spec.wheel_spin) {
+            // The motor map: throttle × full torque, as a force at the
+            // rolling radius (the spin path applies it as F·r); 0 brakes.
+            (SpeedSpec::Throttle(p), Some(spin)) => {
+                let throttle = interpolate(p, self.t_s);
+                let torque = throttle * self.spec.motor_torque_nm.unwrap_or(0.0);
+                (torque / spin.rolling_radius_m, Some(throttle == 0.0))
+            }
+            _ => (
+                self.controller.force_n(
+                    target,
+                    speed,
+                    self.controlled_mass_kg,
+                    self.spec.max_drive_force_n,
+                    self.dt_s,
+                ),
+                None,
+            ),
+        }
+    }
+
+    /// The wheel forces without wheel spin: each wheel's tyre force at its
+    /// contact, `drive_n` on each driven wheel, applied to its body and
+    /// recorded in `wheel_samples` when `record`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn tyre_forces(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        drive_n: f64,
+        levers: &LoadLevers,
+        transfer: &mut LoadTransfer,
+        total_force: &mut Vector,
+        gravity: &mut [Vector; 2],
+        record: bool,
+    ) {
+        for (i, w) in self.wheels.iter().enumerate() {
+            let handle = match w.axle {
+                Axle::Front => self.bodies.front,
+                Axle::Rear => self.bodies.rear,
+            };
+            let rb = &bodies[handle];
+            let rot = *rb.rotation();
+            let p = *rb.position() * w.local;
+            // Wheel heading = body rotation ∘ steer angle.
+            let (cd, sd) = self.steer_cs[i];
+            let surface = self.terrain.surface_at(p.x, p.y);
+            gravity[usize::from(w.axle == Axle::Rear)] += surface.gravity_mps2;
+            let fz = self.transfer.normal_load_n(w, levers, &surface);
+            let f = wheel_force(
+                w,
+                &WheelInputs {
+                    heading: Vector::new(rot.re * cd - rot.im * sd, rot.im * cd + rot.re * sd),
+                    velocity_mps: rb.velocity_at_point(p),
+                    fz_n: fz,
+                    mu: surface.mu,
+                    drive_n: if w.driven { drive_n } else { 0.0 },
+                    min_slip_speed_mps: self.spec.min_slip_speed_mps,
+                    rolling_resistance: surface
+                        .rolling_resistance
+                        .unwrap_or(self.spec.rolling_resistance),
+                    dt_s: self.dt_s,
+                },
+                &mut self.states[i],
+            );
+            *total_force += f.force_n;
+            transfer.add(w.axle, rot, f.force_n);
+            if record {
+                self.wheel_samples[i] = f.sample(fz, surface.mu, surface.patch, self.steer_rad[i]);
+            }
+            bodies[handle].add_force_at_point(f.force_n, p, true);
+        }
+    }
+
+    /// Weight on sloped terrain: it acts at each body's CG, its mass times
+    /// the mean in-plane gravity under its wheels (exact on a uniform
+    /// slope, a blend while a body straddles a patch edge).
+    #[inline]
+    fn weight_on_slopes(
+        &self,
+        bodies: &mut RigidBodySet,
+        gravity: [Vector; 2],
+        total_force: &mut Vector,
+    ) {
+        let [front, rear] = gravity;
+        let pulls = if self.bodies.front == self.bodies.rear {
+            [(self.bodies.rear, (front + rear) * (self.rear_mass_kg / 4.0))]
+                .into_iter()
+                .chain(None)
+        } else {
+            [(self.bodies.front, front * (self.front_mass_kg / 2.0))]
+                .into_iter()
+                .chain(Some((self.bodies.rear, rear * (self.rear_mass_kg / 2.0))))
+        };
+        for (handle, f) in pulls {
+            bodies[handle].add_force(f, true);
+            *total_force += f;
+        }
     }
 
     /// The wheel forces with wheel spin (`physics::wheel_spin`): each
@@ -464,6 +523,91 @@ impl Vehicle {
         gravity: &mut [Vector; 2],
     ) {
         let r = spin.rolling_radius_m;
+        let (contacts, frames, patches) = self.spin_contacts(bodies, r, levers, gravity);
+        let driven = match self.spec.drive {
+            Drive::Front => 0..2,
+            Drive::Rear => 2..4,
+            Drive::All => 0..4,
+        };
+        let locked = spin.differential == Differential::Locked;
+        let (previous, drives, braking) = self.advance_wheels(
+            spin,
+            &contacts,
+            driven.clone(),
+            drive_n,
+            hold_brakes,
+            speed_mps,
+        );
+        let dt = self.dt_s;
+        for (i, w) in self.wheels.iter().enumerate() {
+            let c = &contacts[i];
+            let omega = self.omega_radps[i];
+            let (fx, mut fy) = c.force_n(omega, spin);
+            let sigma = w.tyre.relaxation_length_m;
+            if sigma > 0.0 {
+                fy = relax(self.states[i].fy_lagged_n, fy, sigma, c.v_ref_mps, dt);
+                self.states[i].fy_lagged_n = fy;
+                // The lagged force back inside the ellipse, F_x kept (it
+                // balances the wheel's torque); a friction curve's two
+                // directions are separate, its lateral limit the curve's peak.
+                let (dx, dy) = (c.mu * spin.tyre.friction_ratio * c.fz_n, c.mu * c.fz_n);
+                let room = if w.tyre.is_friction_curve() {
+                    dy * w.tyre.peak_ratio()
+                } else {
+                    (1.0 - (fx / dx).powi(2)).max(0.0).sqrt() * dy
+                };
+                fy = fy.clamp(-room, room);
+            }
+            let (p, e, n) = frames[i];
+            let force = e * fx + n * fy;
+            let handle = self.body_of(w);
+            let rot = *bodies[handle].rotation();
+            *total_force += force;
+            transfer.add(w.axle, rot, force);
+            // The torque the driveline gave this wheel: its own balance
+            // I Δω/dt = T − τ_rr − r F_x on a locked shaft (no brakes while
+            // it drives), the split share otherwise.
+            let shaft = spin.inertia_kgm2 * (omega - previous[i]) / dt
+                + c.rolling_torque_nm
+                + r * fx
+                + spin.damping_nms * omega;
+            self.wheel_samples[i] = WheelSample {
+                slip_rad: -c.slip.angle_rad,
+                fz_n: c.fz_n,
+                mu: c.mu,
+                patch: patches[i],
+                fy_n: fy,
+                fx_n: fx,
+                steer_rad: self.steer_rad[i],
+                kappa: c.kappa(omega, r),
+                omega_radps: Some(omega),
+                torque_nm: Some(if locked && driven.contains(&i) && !braking {
+                    shaft
+                } else {
+                    drives[i]
+                }),
+            };
+            bodies[handle].add_force_at_point(force, p, true);
+        }
+    }
+
+    /// Each wheel's contact for the spin path: the contact state the ω
+    /// update needs, the contact point with the wheel's heading e and its
+    /// normal n, and the terrain patch; the in-plane gravity is added to
+    /// `gravity`.
+    #[allow(clippy::type_complexity)]
+    #[inline]
+    fn spin_contacts(
+        &self,
+        bodies: &RigidBodySet,
+        r: f64,
+        levers: &LoadLevers,
+        gravity: &mut [Vector; 2],
+    ) -> (
+        [SpinContact; 4],
+        [(Vector, Vector, Vector); 4],
+        [Option<usize>; 4],
+    ) {
         let vmin = self.spec.min_slip_speed_mps;
         let mut contacts = [SpinContact {
             tyre: self.wheels[0].tyre,
@@ -504,11 +648,24 @@ impl Vehicle {
             frames[i] = (p, e, n);
             patches[i] = surface.patch;
         }
-        let driven = match self.spec.drive {
-            Drive::Front => 0..2,
-            Drive::Rear => 2..4,
-            Drive::All => 0..4,
-        };
+        (contacts, frames, patches)
+    }
+
+    /// The implicit ω update of every wheel over the step: the drive torque
+    /// `drive_n`·r split over the `driven` wheels (one shaft when locked),
+    /// or the brakes (see [`Self::spinning_wheel_forces`]). Returns ω at the
+    /// start of the step, each wheel's drive torque and whether it braked.
+    #[inline]
+    fn advance_wheels(
+        &mut self,
+        spin: &WheelSpinSpec,
+        contacts: &[SpinContact; 4],
+        driven: std::ops::Range<usize>,
+        drive_n: f64,
+        hold_brakes: Option<bool>,
+        speed_mps: f64,
+    ) -> ([f64; 4], [f64; 4], bool) {
+        let r = spin.rolling_radius_m;
         let locked = spin.differential == Differential::Locked;
         if !self.omega_ready {
             // Rolling without slip; a locked shaft at its wheels' mean.
@@ -563,56 +720,7 @@ impl Vehicle {
                 );
             }
         }
-        for (i, w) in self.wheels.iter().enumerate() {
-            let c = &contacts[i];
-            let omega = self.omega_radps[i];
-            let (fx, mut fy) = c.force_n(omega, spin);
-            let sigma = w.tyre.relaxation_length_m;
-            if sigma > 0.0 {
-                fy = relax(self.states[i].fy_lagged_n, fy, sigma, c.v_ref_mps, dt);
-                self.states[i].fy_lagged_n = fy;
-                // The lagged force back inside the ellipse, F_x kept (it
-                // balances the wheel's torque); a friction curve's two
-                // directions are separate, its lateral limit the curve's peak.
-                let (dx, dy) = (c.mu * spin.tyre.friction_ratio * c.fz_n, c.mu * c.fz_n);
-                let room = if w.tyre.is_friction_curve() {
-                    dy * w.tyre.peak_ratio()
-                } else {
-                    (1.0 - (fx / dx).powi(2)).max(0.0).sqrt() * dy
-                };
-                fy = fy.clamp(-room, room);
-            }
-            let (p, e, n) = frames[i];
-            let force = e * fx + n * fy;
-            let handle = self.body_of(w);
-            let rot = *bodies[handle].rotation();
-            *total_force += force;
-            transfer.add(w.axle, rot, force);
-            // The torque the driveline gave this wheel: its own balance
-            // I Δω/dt = T − τ_rr − r F_x on a locked shaft (no brakes while
-            // it drives), the split share otherwise.
-            let shaft = spin.inertia_kgm2 * (omega - previous[i]) / dt
-                + c.rolling_torque_nm
-                + r * fx
-                + spin.damping_nms * omega;
-            self.wheel_samples[i] = WheelSample {
-                slip_rad: -c.slip.angle_rad,
-                fz_n: c.fz_n,
-                mu: c.mu,
-                patch: patches[i],
-                fy_n: fy,
-                fx_n: fx,
-                steer_rad: self.steer_rad[i],
-                kappa: c.kappa(omega, r),
-                omega_radps: Some(omega),
-                torque_nm: Some(if locked && driven.contains(&i) && !braking {
-                    shaft
-                } else {
-                    drives[i]
-                }),
-            };
-            bodies[handle].add_force_at_point(force, p, true);
-        }
+        (previous, drives, braking)
     }
 
     /// The body that carries wheel `w`.
