@@ -1,7 +1,9 @@
 //! The range checks of a scenario file: every physical parameter against
 //! its valid range, in file order, each violation naming its field path.
 
-use super::file::{EstimatorFile, ScenarioFile, SteeringFile, TyreFile, VehicleFile};
+use super::file::{
+    AeroFile, EstimatorFile, ScenarioFile, SteeringFile, TyreFile, VehicleFile, WheelsFile,
+};
 use super::range::{readable, Range};
 use super::Violation;
 use crate::kinematics::{steering_for_radius, Geometry, KinematicsError};
@@ -417,6 +419,56 @@ fn check_vehicle(c: &mut Checker, v: &VehicleFile) {
         }
     }
     c.check("vehicle.track_m", v.track_m, TRACK_M);
+    check_bodies(c, v);
+    c.check("vehicle.cg_height_m", v.cg_height_m, CG_HEIGHT_M);
+    for (path, t) in [
+        ("vehicle.front_tyre", &v.front_tyre),
+        ("vehicle.rear_tyre", &v.rear_tyre),
+    ] {
+        check_tyre(c, path, t);
+    }
+    c.check(
+        "vehicle.max_drive_force_n",
+        v.max_drive_force_n,
+        DRIVE_FORCE_N,
+    );
+    c.check(
+        "vehicle.max_steering_deg",
+        v.max_steering_deg,
+        STEERING_LOCK_DEG,
+    );
+    c.check(
+        "vehicle.steering_rate_degps",
+        v.steering_rate_degps,
+        STEERING_RATE_DEGPS,
+    );
+    c.check(
+        "vehicle.min_slip_speed_mps",
+        v.min_slip_speed_mps,
+        MIN_SLIP_SPEED_MPS,
+    );
+    if let Some(a) = &v.aero {
+        check_aero(c, a);
+    }
+    c.check(
+        "vehicle.steering_delay_s",
+        v.steering_delay_s,
+        STEERING_LAG_S,
+    );
+    c.check("vehicle.steering_lag_s", v.steering_lag_s, STEERING_LAG_S);
+    c.check(
+        "vehicle.rolling_resistance",
+        v.rolling_resistance,
+        ROLLING_RESISTANCE,
+    );
+    if let Some(w) = &v.wheels {
+        check_wheels(c, v, w);
+    }
+}
+
+/// The bodies the geometry needs (and none it does not use), and the
+/// articulation of an articulated vehicle.
+fn check_bodies(c: &mut Checker, v: &VehicleFile) {
     let name = v.geometry.name();
     let body = |c: &mut Checker, path: &str, b: &Option<BodySpec>, axle_to_far_end: f64| match b {
         None => c.fail(
@@ -474,111 +526,78 @@ fn check_vehicle(c: &mut Checker, v: &VehicleFile) {
             extra(c, "vehicle.rear_frame", &v.rear_frame);
         }
     }
-    c.check("vehicle.cg_height_m", v.cg_height_m, CG_HEIGHT_M);
-    for (path, t) in [
-        ("vehicle.front_tyre", &v.front_tyre),
-        ("vehicle.rear_tyre", &v.rear_tyre),
-    ] {
-        check_tyre(c, path, t);
-    }
+}
+
+/// The aerodynamic coefficients.
+fn check_aero(c: &mut Checker, a: &AeroFile) {
     c.check(
-        "vehicle.max_drive_force_n",
-        v.max_drive_force_n,
-        DRIVE_FORCE_N,
+        "vehicle.aero.downforce_area_m2",
+        a.downforce_area_m2,
+        AERO_AREA_M2,
+    );
+    c.check("vehicle.aero.drag_area_m2", a.drag_area_m2, AERO_AREA_M2);
+    c.check(
+        "vehicle.aero.air_density_kgpm3",
+        a.air_density_kgpm3,
+        AIR_DENSITY_KGPM3,
+    );
+    c.check("vehicle.aero.front_share", a.front_share, FRACTION);
+}
+
+/// The wheel colliders: their parameters, and a longitudinal curve only
+/// with friction-curve tyres.
+fn check_wheels(c: &mut Checker, v: &VehicleFile, w: &WheelsFile) {
+    c.check(
+        "vehicle.wheels.inertia_kgm2",
+        w.inertia_kgm2,
+        WHEEL_INERTIA_KGM2,
     );
     c.check(
-        "vehicle.max_steering_deg",
-        v.max_steering_deg,
-        STEERING_LOCK_DEG,
+        "vehicle.wheels.rolling_radius_m",
+        w.rolling_radius_m,
+        ROLLING_RADIUS_M,
     );
     c.check(
-        "vehicle.steering_rate_degps",
-        v.steering_rate_degps,
-        STEERING_RATE_DEGPS,
+        "vehicle.wheels.longitudinal_stiffness_n",
+        w.longitudinal_stiffness_n,
+        LONGITUDINAL_STIFFNESS_N,
     );
     c.check(
-        "vehicle.min_slip_speed_mps",
-        v.min_slip_speed_mps,
-        MIN_SLIP_SPEED_MPS,
+        "vehicle.wheels.longitudinal_friction_ratio",
+        w.longitudinal_friction_ratio,
+        FRICTION_RATIO,
     );
-    if let Some(a) = &v.aero {
-        c.check(
-            "vehicle.aero.downforce_area_m2",
-            a.downforce_area_m2,
-            AERO_AREA_M2,
-        );
-        c.check("vehicle.aero.drag_area_m2", a.drag_area_m2, AERO_AREA_M2);
-        c.check(
-            "vehicle.aero.air_density_kgpm3",
-            a.air_density_kgpm3,
-            AIR_DENSITY_KGPM3,
-        );
-        c.check("vehicle.aero.front_share", a.front_share, FRACTION);
-    }
     c.check(
-        "vehicle.steering_delay_s",
-        v.steering_delay_s,
-        STEERING_LAG_S,
+        "vehicle.wheels.max_brake_torque_nm",
+        w.max_brake_torque_nm,
+        BRAKE_TORQUE_NM,
     );
-    c.check("vehicle.steering_lag_s", v.steering_lag_s, STEERING_LAG_S);
     c.check(
-        "vehicle.rolling_resistance",
-        v.rolling_resistance,
-        ROLLING_RESISTANCE,
+        "vehicle.wheels.damping_nms",
+        w.damping_nms,
+        WHEEL_DAMPING_NMS,
     );
-    if let Some(w) = &v.wheels {
-        c.check(
-            "vehicle.wheels.inertia_kgm2",
-            w.inertia_kgm2,
-            WHEEL_INERTIA_KGM2,
+    if let Some(l) = &w.longitudinal_curve {
+        check_curve(
+            c,
+            "vehicle.wheels.longitudinal_curve",
+            [
+                l.extremum_slip,
+                l.extremum_value,
+                l.asymptote_slip,
+                l.asymptote_value,
+                l.stiffness,
+                l.initial_tangent,
+            ],
         );
-        c.check(
-            "vehicle.wheels.rolling_radius_m",
-            w.rolling_radius_m,
-            ROLLING_RADIUS_M,
-        );
-        c.check(
-            "vehicle.wheels.longitudinal_stiffness_n",
-            w.longitudinal_stiffness_n,
-            LONGITUDINAL_STIFFNESS_N,
-        );
-        c.check(
-            "vehicle.wheels.longitudinal_friction_ratio",
-            w.longitudinal_friction_ratio,
-            FRICTION_RATIO,
-        );
-        c.check(
-            "vehicle.wheels.max_brake_torque_nm",
-            w.max_brake_torque_nm,
-            BRAKE_TORQUE_NM,
-        );
-        c.check(
-            "vehicle.wheels.damping_nms",
-            w.damping_nms,
-            WHEEL_DAMPING_NMS,
-        );
-        if let Some(l) = &w.longitudinal_curve {
-            check_curve(
-                c,
+        let curves = [&v.front_tyre, &v.rear_tyre]
+            .iter()
+            .all(|t| matches!(t, TyreFile::FrictionCurve { .. }));
+        if !curves {
+            c.fail(
                 "vehicle.wheels.longitudinal_curve",
-                [
-                    l.extremum_slip,
-                    l.extremum_value,
-                    l.asymptote_slip,
-                    l.asymptote_value,
-                    l.stiffness,
-                    l.initial_tangent,
-                ],
+                "vehicle.wheels.longitudinal_curve needs FrictionCurve front and rear tyres (a wheel collider computes the two directions separately; a tyre combines them through its force law)".into(),
             );
-            let curves = [&v.front_tyre, &v.rear_tyre]
-                .iter()
-                .all(|t| matches!(t, TyreFile::FrictionCurve { .. }));
-            if !curves {
-                c.fail(
-                    "vehicle.wheels.longitudinal_curve",
-                    "vehicle.wheels.longitudinal_curve needs FrictionCurve front and rear tyres (a wheel collider computes the two directions separately; a tyre combines them through its force law)".into(),
-                );
-            }
         }
     }
 }

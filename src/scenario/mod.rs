@@ -143,6 +143,130 @@ pub struct Scenario {
     estimator: Option<EstimatorSpec>,
 }
 
+/// The terrain of a scenario file, angles in radians.
+fn terrain(t: &file::TerrainFile) -> TerrainSpec {
+    TerrainSpec {
+        default_mu: t.default_mu,
+        patches: t
+            .patches
+            .iter()
+            .map(|p| PatchSpec {
+                name: p.name.clone(),
+                mu: p.mu,
+                x_m: p.x_m,
+                y_m: p.y_m,
+                angle_rad: p.angle_deg.to_radians(),
+                shape: p.shape.clone(),
+                grade_rad: p.grade_deg.to_radians(),
+                cross_slope_rad: p.cross_slope_deg.to_radians(),
+                rolling_resistance: p.rolling_resistance,
+            })
+            .collect(),
+        rough_floor: t.rough_floor.as_ref().map(|r| RoughFloorSpec {
+            seed: r.seed,
+            correlation_length_m: r.correlation_length_m,
+            mu_relative_std: r.mu_relative_std,
+            load_relative_std: r.load_relative_std,
+            modes: r.modes,
+        }),
+    }
+}
+
+/// The steering of a scenario file: the manoeuvres as profiles or paths,
+/// angles in radians.
+fn steering(steering: &SteeringFile) -> SteeringSpec {
+    match steering {
+        SteeringFile::Radius(r) => SteeringSpec::Radius(*r),
+        SteeringFile::AngleDeg(g) => SteeringSpec::Angle(g.to_radians()),
+        SteeringFile::ProfileDeg(p) => {
+            SteeringSpec::Profile(p.iter().map(|&(t, g)| (t, g.to_radians())).collect())
+        }
+        SteeringFile::PurePursuit { path, lookahead_m } => SteeringSpec::PurePursuit {
+            path: path.clone(),
+            lookahead_m: *lookahead_m,
+        },
+        SteeringFile::StepSteer {
+            amplitude_deg,
+            rate_degps,
+            start_s,
+        } => SteeringSpec::Profile(manoeuvre::step_steer(
+            amplitude_deg.to_radians(),
+            rate_degps.to_radians(),
+            *start_s,
+        )),
+        SteeringFile::SineSteer {
+            amplitude_deg,
+            frequency_hz,
+            periods,
+            start_s,
+        } => SteeringSpec::Profile(manoeuvre::sine_steer(
+            amplitude_deg.to_radians(),
+            *frequency_hz,
+            *periods,
+            *start_s,
+        )),
+        SteeringFile::Swing {
+            amplitude_deg,
+            rate_degps,
+            start_s,
+            swings,
+        } => SteeringSpec::Profile(manoeuvre::swing(
+            amplitude_deg.to_radians(),
+            rate_degps.to_radians(),
+            *start_s,
+            *swings,
+        )),
+        SteeringFile::DoubleLaneChange {
+            x_m,
+            y_m,
+            vehicle_width_m,
+            lookahead_m,
+        } => SteeringSpec::PurePursuit {
+            path: PathSpec::Polyline(
+                manoeuvre::DoubleLaneChange {
+                    x0_m: *x_m,
+                    y0_m: *y_m,
+                    vehicle_width_m: *vehicle_width_m,
+                }
+                .centre_line(DLC_STEP_M, DLC_RUN_IN_M, DLC_RUN_OUT_M),
+            ),
+            lookahead_m: *lookahead_m,
+        },
+    }
+}
+
+/// The estimator of scenario file `f`, angles in radians.
+fn estimator(f: &ScenarioFile, e: &file::EstimatorFile, steady_after_s: f64) -> EstimatorSpec {
+    EstimatorSpec {
+        seed: e.seed,
+        model_geometry: e.model_geometry.unwrap_or(f.vehicle.geometry),
+        pose_fix: PoseFixSpec {
+            rate_hz: e.pose_fix.rate_hz,
+            sigma_xy_m: e.pose_fix.sigma_xy_m,
+            sigma_theta_rad: e.pose_fix.sigma_theta_deg.to_radians(),
+            latency_s: e.pose_fix.latency_s,
+            offset_m: e.pose_fix.offset_m,
+        },
+        odometry: OdometrySpec {
+            sigma_mps: e.odometry.sigma_mps,
+            scale_error: e.odometry.scale_error,
+            resolution_mps: e.odometry.resolution_mps,
+        },
+        steering: SteeringSensorSpec {
+            sigma_rad: e.steering.sigma_deg.to_radians(),
+            offset_rad: e.steering.offset_deg.to_radians(),
+            gain_error: e.steering.gain_error,
+            resolution_rad: e.steering.resolution_deg.to_radians(),
+        },
+        gyro: e.gyro.map(|g| GyroSpec {
+            sigma_radps: g.sigma_degps.to_radians(),
+            bias_radps: g.bias_degps.to_radians(),
+        }),
+        tuning: e.tuning.spec(),
+        steady_after_s,
+    }
+}
+
 impl Scenario {
     /// Checks a scenario file's values and converts them. The error is the
     /// first violation in file order, with its field path.
@@ -156,95 +280,9 @@ impl Scenario {
             steps: ((f.duration_s / f.dt_s).round() as u64).max(1),
             output_stride: ((f.output_interval_s / f.dt_s).round() as u64).max(1),
             vehicle: vehicle(&f.vehicle),
-            terrain: TerrainSpec {
-                default_mu: f.terrain.default_mu,
-                patches: f
-                    .terrain
-                    .patches
-                    .iter()
-                    .map(|p| PatchSpec {
-                        name: p.name.clone(),
-                        mu: p.mu,
-                        x_m: p.x_m,
-                        y_m: p.y_m,
-                        angle_rad: p.angle_deg.to_radians(),
-                        shape: p.shape.clone(),
-                        grade_rad: p.grade_deg.to_radians(),
-                        cross_slope_rad: p.cross_slope_deg.to_radians(),
-                        rolling_resistance: p.rolling_resistance,
-                    })
-                    .collect(),
-                rough_floor: f.terrain.rough_floor.as_ref().map(|r| RoughFloorSpec {
-                    seed: r.seed,
-                    correlation_length_m: r.correlation_length_m,
-                    mu_relative_std: r.mu_relative_std,
-                    load_relative_std: r.load_relative_std,
-                    modes: r.modes,
-                }),
-            },
+            terrain: terrain(&f.terrain),
             driver: DriverSpec {
-                steering: match &f.driver.steering {
-                    SteeringFile::Radius(r) => SteeringSpec::Radius(*r),
-                    SteeringFile::AngleDeg(g) => SteeringSpec::Angle(g.to_radians()),
-                    SteeringFile::ProfileDeg(p) => {
-                        SteeringSpec::Profile(p.iter().map(|&(t, g)| (t, g.to_radians())).collect())
-                    }
-                    SteeringFile::PurePursuit { path, lookahead_m } => SteeringSpec::PurePursuit {
-                        path: path.clone(),
-                        lookahead_m: *lookahead_m,
-                    },
-                    SteeringFile::StepSteer {
-                        amplitude_deg,
-                        rate_degps,
-                        start_s,
-                    } => SteeringSpec::Profile(manoeuvre::step_steer(
-                        amplitude_deg.to_radians(),
-                        rate_degps.to_radians(),
-                        *start_s,
-                    )),
-                    SteeringFile::SineSteer {
-                        amplitude_deg,
-                        frequency_hz,
-                        periods,
-                        start_s,
-                    } => SteeringSpec::Profile(manoeuvre::sine_steer(
-                        amplitude_deg.to_radians(),
-                        *frequency_hz,
-                        *periods,
-                        *start_s,
-                    )),
-                    SteeringFile::Swing {
-                        amplitude_deg,
-                        rate_degps,
-                        start_s,
-                        swings,
-                    } => SteeringSpec::Profile(manoeuvre::swing(
-                        amplitude_deg.to_radians(),
-                        rate_degps.to_radians(),
-                        *start_s,
-                        *swings,
-                    )),
-                    SteeringFile::DoubleLaneChange {
-                        x_m,
-                        y_m,
-                        vehicle_width_m,
-                        lookahead_m,
-                    } => SteeringSpec::PurePursuit {
-                        path: PathSpec::Polyline(
-                            manoeuvre::DoubleLaneChange {
-                                x0_m: *x_m,
-                                y0_m: *y_m,
-                                vehicle_width_m: *vehicle_width_m,
-                            }
-                            .centre_line(
-                                DLC_STEP_M,
-                                DLC_RUN_IN_M,
-                                DLC_RUN_OUT_M,
-                            ),
-                        ),
-                        lookahead_m: *lookahead_m,
-                    },
-                },
+                steering: steering(&f.driver.steering),
                 speed: f.driver.speed.clone(),
                 speed_bandwidth_radps: f
                     .driver
@@ -268,36 +306,20 @@ impl Scenario {
                 k_beta: f.analysis.k_beta,
                 speed_linear_k: f.analysis.speed_linear_k,
             },
-            estimator: f.estimator.as_ref().map(|e| EstimatorSpec {
-                seed: e.seed,
-                model_geometry: e.model_geometry.unwrap_or(f.vehicle.geometry),
-                pose_fix: PoseFixSpec {
-                    rate_hz: e.pose_fix.rate_hz,
-                    sigma_xy_m: e.pose_fix.sigma_xy_m,
-                    sigma_theta_rad: e.pose_fix.sigma_theta_deg.to_radians(),
-                    latency_s: e.pose_fix.latency_s,
-                    offset_m: e.pose_fix.offset_m,
-                },
-                odometry: OdometrySpec {
-                    sigma_mps: e.odometry.sigma_mps,
-                    scale_error: e.odometry.scale_error,
-                    resolution_mps: e.odometry.resolution_mps,
-                },
-                steering: SteeringSensorSpec {
-                    sigma_rad: e.steering.sigma_deg.to_radians(),
-                    offset_rad: e.steering.offset_deg.to_radians(),
-                    gain_error: e.steering.gain_error,
-                    resolution_rad: e.steering.resolution_deg.to_radians(),
-                },
-                gyro: e.gyro.map(|g| GyroSpec {
-                    sigma_radps: g.sigma_degps.to_radians(),
-                    bias_radps: g.bias_degps.to_radians(),
-                }),
-                tuning: e.tuning.spec(),
-                steady_after_s,
-            }),
+            estimator: f
+                .estimator
+                .as_ref()
+                .map(|e| estimator(f, e, steady_after_s)),
             file,
         };
+        s.check_step()?;
+        Ok(s)
+    }
+
+    /// Refuses a step too long for the explicit tyre forces or, with wheel
+    /// spin, for the explicit body against the implicit wheel.
+    fn check_step(&self) -> Result<(), Violation> {
+        let s = self;
         // The explicit tyre forces are stable only if a step is shorter than
         // the fastest tyre time constant.
         let tau = s.tyre_time_constant_s();
@@ -329,14 +351,16 @@ impl Scenario {
                 return Err(Violation {
                     path: "dt_s".into(),
                     message: format!(
-                        "dt_s = {} is too large for stable wheel spin: valid range {valid}, the upper bound 2/((C_κ/v_min)(1/m' − r²/I)) with m' the body mass per wheel; the wheel's equivalent mass I/r² is above m' (lower vehicle.wheels.inertia_kgm2 below m'·r² or lower dt_s)",
+                        "dt_s = {} is too large for stable wheel spin: valid range {valid}, ",
                         s.file.dt_s,
-                    ),
+                    ) + "the upper bound 2/((C_κ/v_min)(1/m' − r²/I)) with m' the body mass per wheel; "
+                        + "the wheel's equivalent mass I/r² is above m' "
+                        + "(lower vehicle.wheels.inertia_kgm2 below m'·r² or lower dt_s)",
                     valid_range: Some(valid.to_string()),
                 });
             }
         }
-        Ok(s)
+        Ok(())
     }
 
     /// This scenario with `edit` applied to its file, checked again.
