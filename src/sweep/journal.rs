@@ -286,11 +286,13 @@ impl Journal {
             .map_err(|_| not_journal())?;
         let earlier = Stamp::parse(&first).ok_or_else(not_journal)?;
         let changed = |what: &str, file: &Path| {
-            Err(Error::BadInput(format!(
-                "{}: the {what} {} changed since this sweep was first started (its content hash is not the journal's): a resumed sweep would mix the rows of two sweeps; restore it, or run without --resume to start over",
-                path.display(),
-                file.display()
-            )))
+            Err(Error::BadInput(
+                format!(
+                    "{}: the {what} {} changed since this sweep was first started (its content hash is not the journal's): ",
+                    path.display(),
+                    file.display()
+                ) + "a resumed sweep would mix the rows of two sweeps; restore it, or run without --resume to start over",
+            ))
         };
         if earlier.sweep != stamp.sweep {
             return changed("sweep file", sources.sweep);

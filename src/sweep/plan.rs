@@ -146,6 +146,170 @@ fn discrete(values: &AxisValues) -> Option<Vec<Choice>> {
     })
 }
 
+/// The refusal of a sweep file: the field it names and the message.
+type Refusal = (String, String);
+
+fn refusal(field: &str, message: String) -> Refusal {
+    (field.to_string(), message)
+}
+
+/// Checks axis `i` of a sweep file sampled by `sampling`.
+fn check_axis(i: usize, a: &Axis, sampling: Sampling) -> Result<(), Refusal> {
+    let here = format!("axes[{i}]");
+    let needs_field = !matches!(a.values, AxisValues::Variants(_));
+    if needs_field && a.field.is_none() {
+        return Err(refusal(
+            &here,
+            format!(
+                "{here} ({}) has no field: name the scenario field it sets",
+                a.name
+            ),
+        ));
+    }
+    if !a.template.contains("{}") {
+        return Err(refusal(
+            &format!("{here}.template"),
+            format!("{here}.template must contain {{}} for the value"),
+        ));
+    }
+    let finite = |x: &f64| x.is_finite();
+    let ok = match &a.values {
+        AxisValues::List(v) => !v.is_empty() && v.iter().all(finite),
+        AxisValues::Range(lo, hi, h) => [lo, hi, h].into_iter().all(finite) && *h > 0.0 && hi >= lo,
+        AxisValues::Uniform(lo, hi) => lo.is_finite() && hi.is_finite() && hi > lo,
+        AxisValues::Text(v) => !v.is_empty(),
+        AxisValues::Variants(v) => !v.is_empty(),
+    };
+    if !ok {
+        return Err(refusal(&format!("{here}.values"), format!("{here}.values: a non-empty list of finite values, Range(start, stop, step) with step > 0 and stop >= start, or Uniform(low, high) with high > low")));
+    }
+    if let AxisValues::Range(lo, hi, h) = a.values {
+        // Counted in floating point first: (stop − start) / step can
+        // exceed any integer (Range(0, 1e300, 1)).
+        let count = ((hi - lo) / h + 1e-9).floor() + 1.0;
+        if count > MAX_RUNS as f64 {
+            return Err(refusal(
+                &format!("{here}.values"),
+                format!("{here}.values: Range({lo}, {hi}, {h}) has {count:e} values; at most {MAX_RUNS}"),
+            ));
+        }
+    }
+    if matches!(a.values, AxisValues::Uniform(..)) && sampling == Sampling::Grid {
+        return Err(refusal(
+            &format!("{here}.values"),
+            format!("{here}: Uniform values need sampling: Random(samples, seed)"),
+        ));
+    }
+    Ok(())
+}
+
+/// The edits of one choice of `axis`: a variant's own, else the axis
+/// template filled with the value at its field.
+fn edits_of(axis: &Axis, c: &Choice) -> Vec<(String, String)> {
+    match c {
+        Choice::Variant(_, e) => e.clone(),
+        other => {
+            let value = match other {
+                // The label's text, so that runs.csv and the run agree
+                // to the digit (a float literal for RON).
+                Choice::Number(_) => {
+                    let l = other.label();
+                    if l.contains(['.', 'e', 'E']) {
+                        l
+                    } else {
+                        format!("{l}.0")
+                    }
+                }
+                Choice::Text(t) => t.clone(),
+                Choice::Variant(..) => unreachable!(),
+            };
+            vec![(
+                axis.field.clone().unwrap_or_default(),
+                axis.template.replace("{}", &value),
+            )]
+        }
+    }
+}
+
+/// Every combination of the axes' choices, the last axis fastest.
+fn grid_runs(axes: &[Axis], axes_choices: &[Vec<Choice>]) -> Result<Vec<RunSpec>, Refusal> {
+    let mut runs = Vec::new();
+    let total = axes_choices
+        .iter()
+        .try_fold(1usize, |acc, c| acc.checked_mul(c.len()))
+        .unwrap_or(usize::MAX);
+    if total > MAX_RUNS {
+        return Err(refusal(
+            "axes",
+            format!("the grid has {total} runs; at most {MAX_RUNS}"),
+        ));
+    }
+    for index in 0..total {
+        let mut rest = index;
+        let mut picks = vec![0; axes_choices.len()];
+        for (k, c) in axes_choices.iter().enumerate().rev() {
+            picks[k] = rest % c.len();
+            rest /= c.len();
+        }
+        let mut labels = Vec::new();
+        let mut edits = Vec::new();
+        for (k, axis) in axes.iter().enumerate() {
+            let c = &axes_choices[k][picks[k]];
+            labels.push(c.label());
+            edits.extend(edits_of(axis, c));
+        }
+        runs.push(RunSpec {
+            index,
+            labels,
+            edits,
+        });
+    }
+    Ok(runs)
+}
+
+/// `samples` runs drawn with `seed`: a Uniform axis uniformly, the others
+/// one of their choices.
+fn random_runs(
+    axes: &[Axis],
+    axes_choices: &[Vec<Choice>],
+    samples: usize,
+    seed: u64,
+) -> Result<Vec<RunSpec>, Refusal> {
+    let mut runs = Vec::new();
+    if samples == 0 || samples > MAX_RUNS {
+        return Err(refusal(
+            "sampling",
+            format!("sampling samples = {samples} is outside its valid range [1, {MAX_RUNS}]"),
+        ));
+    }
+    let mut rng = StdRng::seed_from_u64(seed);
+    for index in 0..samples {
+        let mut labels = Vec::new();
+        let mut edits = Vec::new();
+        for (k, axis) in axes.iter().enumerate() {
+            let c = match axis.values {
+                AxisValues::Uniform(lo, hi) => Choice::Number(lo + (hi - lo) * rng.random::<f64>()),
+                _ => {
+                    let i = rng.random_range(0..axes_choices[k].len());
+                    match &axes_choices[k][i] {
+                        Choice::Number(x) => Choice::Number(*x),
+                        Choice::Text(t) => Choice::Text(t.clone()),
+                        Choice::Variant(n, e) => Choice::Variant(n.clone(), e.clone()),
+                    }
+                }
+            };
+            labels.push(c.label());
+            edits.extend(edits_of(axis, &c));
+        }
+        runs.push(RunSpec {
+            index,
+            labels,
+            edits,
+        });
+    }
+    Ok(runs)
+}
+
 impl Plan {
     /// Reads a sweep file and its base scenario and lists the runs. Errors
     /// are located in the sweep file like scenario errors.
@@ -186,151 +350,20 @@ impl Plan {
             return Err(fail("axes", "axes is empty: give at least one axis".into()));
         }
         for (i, a) in sweep.axes.iter().enumerate() {
-            let here = format!("axes[{i}]");
-            let needs_field = !matches!(a.values, AxisValues::Variants(_));
-            if needs_field && a.field.is_none() {
-                return Err(fail(
-                    &here,
-                    format!(
-                        "{here} ({}) has no field: name the scenario field it sets",
-                        a.name
-                    ),
-                ));
-            }
-            if !a.template.contains("{}") {
-                return Err(fail(
-                    &format!("{here}.template"),
-                    format!("{here}.template must contain {{}} for the value"),
-                ));
-            }
-            let finite = |x: &f64| x.is_finite();
-            let ok = match &a.values {
-                AxisValues::List(v) => !v.is_empty() && v.iter().all(finite),
-                AxisValues::Range(lo, hi, h) => {
-                    [lo, hi, h].into_iter().all(finite) && *h > 0.0 && hi >= lo
-                }
-                AxisValues::Uniform(lo, hi) => lo.is_finite() && hi.is_finite() && hi > lo,
-                AxisValues::Text(v) => !v.is_empty(),
-                AxisValues::Variants(v) => !v.is_empty(),
-            };
-            if !ok {
-                return Err(fail(&format!("{here}.values"), format!("{here}.values: a non-empty list of finite values, Range(start, stop, step) with step > 0 and stop >= start, or Uniform(low, high) with high > low")));
-            }
-            if let AxisValues::Range(lo, hi, h) = a.values {
-                // Counted in floating point first: (stop − start) / step can
-                // exceed any integer (Range(0, 1e300, 1)).
-                let count = ((hi - lo) / h + 1e-9).floor() + 1.0;
-                if count > MAX_RUNS as f64 {
-                    return Err(fail(
-                        &format!("{here}.values"),
-                        format!("{here}.values: Range({lo}, {hi}, {h}) has {count:e} values; at most {MAX_RUNS}"),
-                    ));
-                }
-            }
-            if matches!(a.values, AxisValues::Uniform(..)) && sweep.sampling == Sampling::Grid {
-                return Err(fail(
-                    &format!("{here}.values"),
-                    format!("{here}: Uniform values need sampling: Random(samples, seed)"),
-                ));
-            }
+            check_axis(i, a, sweep.sampling).map_err(|(f, m)| fail(&f, m))?;
         }
         let axes_choices: Vec<Vec<Choice>> = sweep
             .axes
             .iter()
             .map(|a| discrete(&a.values).unwrap_or_default())
             .collect();
-        let edits_of = |axis: &Axis, c: &Choice| -> Vec<(String, String)> {
-            match c {
-                Choice::Variant(_, e) => e.clone(),
-                other => {
-                    let value = match other {
-                        // The label's text, so that runs.csv and the run agree
-                        // to the digit (a float literal for RON).
-                        Choice::Number(_) => {
-                            let l = other.label();
-                            if l.contains(['.', 'e', 'E']) {
-                                l
-                            } else {
-                                format!("{l}.0")
-                            }
-                        }
-                        Choice::Text(t) => t.clone(),
-                        Choice::Variant(..) => unreachable!(),
-                    };
-                    vec![(
-                        axis.field.clone().unwrap_or_default(),
-                        axis.template.replace("{}", &value),
-                    )]
-                }
-            }
-        };
-        let mut runs = Vec::new();
-        match sweep.sampling {
-            Sampling::Grid => {
-                let total = axes_choices
-                    .iter()
-                    .try_fold(1usize, |acc, c| acc.checked_mul(c.len()))
-                    .unwrap_or(usize::MAX);
-                if total > MAX_RUNS {
-                    return Err(fail(
-                        "axes",
-                        format!("the grid has {total} runs; at most {MAX_RUNS}"),
-                    ));
-                }
-                for index in 0..total {
-                    let mut rest = index;
-                    let mut picks = vec![0; axes_choices.len()];
-                    for (k, c) in axes_choices.iter().enumerate().rev() {
-                        picks[k] = rest % c.len();
-                        rest /= c.len();
-                    }
-                    let mut labels = Vec::new();
-                    let mut edits = Vec::new();
-                    for (k, axis) in sweep.axes.iter().enumerate() {
-                        let c = &axes_choices[k][picks[k]];
-                        labels.push(c.label());
-                        edits.extend(edits_of(axis, c));
-                    }
-                    runs.push(RunSpec {
-                        index,
-                        labels,
-                        edits,
-                    });
-                }
-            }
+        let runs = match sweep.sampling {
+            Sampling::Grid => grid_runs(&sweep.axes, &axes_choices),
             Sampling::Random { samples, seed } => {
-                if samples == 0 || samples > MAX_RUNS {
-                    return Err(fail("sampling", format!("sampling samples = {samples} is outside its valid range [1, {MAX_RUNS}]")));
-                }
-                let mut rng = StdRng::seed_from_u64(seed);
-                for index in 0..samples {
-                    let mut labels = Vec::new();
-                    let mut edits = Vec::new();
-                    for (k, axis) in sweep.axes.iter().enumerate() {
-                        let c = match axis.values {
-                            AxisValues::Uniform(lo, hi) => {
-                                Choice::Number(lo + (hi - lo) * rng.random::<f64>())
-                            }
-                            _ => {
-                                let i = rng.random_range(0..axes_choices[k].len());
-                                match &axes_choices[k][i] {
-                                    Choice::Number(x) => Choice::Number(*x),
-                                    Choice::Text(t) => Choice::Text(t.clone()),
-                                    Choice::Variant(n, e) => Choice::Variant(n.clone(), e.clone()),
-                                }
-                            }
-                        };
-                        labels.push(c.label());
-                        edits.extend(edits_of(axis, &c));
-                    }
-                    runs.push(RunSpec {
-                        index,
-                        labels,
-                        edits,
-                    });
-                }
+                random_runs(&sweep.axes, &axes_choices, samples, seed)
             }
         }
+        .map_err(|(f, m)| fail(&f, m))?;
         // Every edit must apply to the base text: a wrong field path is an
         // error of the sweep file, found before anything runs.
         if let Some(first) = runs.first() {
