@@ -241,8 +241,10 @@ impl Agreement {
     /// The agreement in one sentence of the report.
     pub fn sentence(&self) -> String {
         format!(
-            "α, β and ω from the logged body velocities against the same from the differentiated pose, over {} samples: |Δα| median {:.3}° (95 % below {:.3}°), |Δβ| median {:.3}° (95 % below {:.3}°), |Δω| median {:.3}°/s (95 % below {:.3}°/s).",
-            self.samples,
+            "α, β and ω from the logged body velocities against the same from the differentiated pose, over {} samples: ",
+            self.samples
+        ) + &format!(
+            "|Δα| median {:.3}° (95 % below {:.3}°), |Δβ| median {:.3}° (95 % below {:.3}°), |Δω| median {:.3}°/s (95 % below {:.3}°/s).",
             self.median_alpha_deg,
             self.p95_alpha_deg,
             self.median_beta_deg,
@@ -353,7 +355,7 @@ pub fn analyse_to_stage(
     let head = ReportHead {
         name: plan.name.clone(),
         intro: format!(
-            "The slip angles α (rear) and β (front) estimated from the log `{}` ({} rows; pose at {:.4} m forward, {:.4} m left of the rear-axle midpoint{}; {}), fed through the paper's kinematic model (eq. (1), (3), (5)), against the measured path. Steady part: {:.2} s ≤ t ≤ {:.2} s ({} samples), the longest stretch of constant commands less its settling time; the rows after it are left out. The replay follows the measured path because the slip angles were read from it: its error measures the smoothing, not the model.",
+            "The slip angles α (rear) and β (front) estimated from the log `{}` ({} rows; pose at {:.4} m forward, {:.4} m left of the rear-axle midpoint{}; {}), ",
             plan.path.display(),
             plan.scan.rows,
             reference.x_m,
@@ -364,10 +366,15 @@ pub fn analyse_to_stage(
                 String::new()
             },
             describe_differentiator(spec),
-            plan.steady_after_s,
-            plan.end_s,
-            analysis.steady.samples
-        ) + &agreement.map(|a| format!(" {} The analysis reads them from the {}.", a.sentence(), match spec.file.slip_from {
+        ) + "fed through the paper's kinematic model (eq. (1), (3), (5)), against the measured path. "
+            + &format!(
+                "Steady part: {:.2} s ≤ t ≤ {:.2} s ({} samples), the longest stretch of constant commands less its settling time; the rows after it are left out. ",
+                plan.steady_after_s,
+                plan.end_s,
+                analysis.steady.samples
+            )
+            + "The replay follows the measured path because the slip angles were read from it: its error measures the smoothing, not the model."
+            + &agreement.map(|a| format!(" {} The analysis reads them from the {}.", a.sentence(), match spec.file.slip_from {
             crate::log::spec::SlipSource::Pose => "pose",
             crate::log::spec::SlipSource::Velocity => "velocities",
         })).unwrap_or_default(),

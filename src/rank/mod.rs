@@ -348,9 +348,9 @@ fn markdown(plan: &RankPlan, rows: &[RankRow]) -> String {
         "# Which steering geometry for `{}`?\n",
         plan.base.name()
     );
-    let _ = writeln!(
+    let _ = write!(
         md,
-        "The vehicle of `{}` ({}, {:.0} kg, L = {} m, CG {:.3} m ahead of the rear axle, tyres {} / {}, μ = {}) rebuilt as AS, RS and ES by the matching rule below and driven on steady turns: radii {:?} m × speeds {:?} m/s, one lap each (at least 20 s), means over the second half. Drive: {}.\n",
+        "The vehicle of `{}` ({}, {:.0} kg, L = {} m, CG {:.3} m ahead of the rear axle, tyres {} / {}, μ = {}) ",
         plan.base.name(),
         v.geometry.name(),
         v.mass_kg(),
@@ -359,8 +359,16 @@ fn markdown(plan: &RankPlan, rows: &[RankRow]) -> String {
         v.front_tyre.name(),
         v.rear_tyre.name(),
         plan.base.terrain().default_mu,
+    );
+    let _ = write!(
+        md,
+        "rebuilt as AS, RS and ES by the matching rule below and driven on steady turns: radii {:?} m × speeds {:?} m/s, ",
         plan.radii_m,
         plan.speeds_mps,
+    );
+    let _ = writeln!(
+        md,
+        "one lap each (at least 20 s), means over the second half. Drive: {}.\n",
         match plan.drive {
             DriveRule::Same => "the user's layout for all three",
             DriveRule::Usual => "AS rear, RS and ES all-wheel",
@@ -445,9 +453,21 @@ fn markdown(plan: &RankPlan, rows: &[RankRow]) -> String {
         ],
         &rt,
     ));
+    let _ = write!(
+        md,
+        "\n## The matching rule\n\nSame total mass, yaw inertia about the combined CG, CG position ahead of the rear axle, CG height, track, tyres, "
+    );
+    let _ = write!(
+        md,
+        "steering lock and rate, drive-force limit, rolling resistance and ground μ. "
+    );
+    let _ = write!(
+        md,
+        "AS and ES get wheelbase L, RS l₁ + l₂ = L (the user's l₁/l₂ if articulated, else l₁ = l₂) with two frames of the same combined mass, CG and inertia. "
+    );
     let _ = writeln!(
         md,
-        "\n## The matching rule\n\nSame total mass, yaw inertia about the combined CG, CG position ahead of the rear axle, CG height, track, tyres, steering lock and rate, drive-force limit, rolling resistance and ground μ. AS and ES get wheelbase L, RS l₁ + l₂ = L (the user's l₁/l₂ if articulated, else l₁ = l₂) with two frames of the same combined mass, CG and inertia. Terrain patches are dropped. Data: `ranking.csv`. Regenerate: `{}`.",
+        "Terrain patches are dropped. Data: `ranking.csv`. Regenerate: `{}`.",
         plan.command
     );
     md

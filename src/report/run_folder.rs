@@ -9,7 +9,7 @@ use crate::analysis::{Analysis, Summary};
 use crate::error::IoContext;
 use crate::format::fixed_opt;
 use crate::scenario::Scenario;
-use crate::trace::Trace;
+use crate::trace::{Sample, Trace};
 use crate::Result;
 
 /// The terrain patches as chart areas, darker for lower μ.
@@ -61,12 +61,17 @@ pub fn write_summary_and_report(
     w.flush().at(&path)?;
     let head = ReportHead {
         name: s.name().to_string(),
-        intro: format!(
-            "The measured slip angles α (rear) and β (front) of a rapier2d run of the {} vehicle, fed through the paper's kinematic model (eq. (1), (3), (5)), against the physics path. Steady part: t ≥ {} s ({} samples).",
-            s.vehicle().geometry.name(),
-            a.steady_after_s,
-            a.steady.samples
-        ),
+        intro: [
+            format!(
+                "The measured slip angles α (rear) and β (front) of a rapier2d run of the {} vehicle, fed through the paper's kinematic model (eq. (1), (3), (5)), against the physics path.",
+                s.vehicle().geometry.name()
+            ),
+            format!(
+                "Steady part: t ≥ {} s ({} samples).",
+                a.steady_after_s, a.steady.samples
+            ),
+        ]
+        .join(" "),
         areas: terrain_areas(s),
         truth_label: "physics (rapier)".into(),
         with_mu: true,
@@ -84,7 +89,24 @@ pub fn write_plots_and_report(
     summary: &Summary,
 ) -> Result<()> {
     let samples = &trace.samples;
-    let t: Vec<f64> = samples.iter().map(|x| x.t_s).collect();
+    let charts = [
+        ("paths.svg", paths_chart(head, samples, a)),
+        ("slip.svg", slip_chart(head, samples)),
+        ("errors.svg", errors_chart(samples, a)),
+        ("k.svg", k_chart(samples)),
+    ];
+    for (file, chart) in &charts {
+        let path = stage.path(file);
+        std::fs::write(&path, chart.to_svg()?).at(&path)?;
+    }
+    let path = stage.path("report.md");
+    std::fs::write(&path, markdown(head, summary)).at(&path)?;
+    Ok(())
+}
+
+/// The rear-axle paths over the terrain: the trace's own, the replay, ideal
+/// dead reckoning and (when fitted) the percentage model.
+fn paths_chart(head: &ReportHead, samples: &[Sample], a: &Analysis) -> Chart {
     let xy = |poses: &[crate::kinematics::Pose]| {
         poses.iter().map(|p| (p.x_m, p.y_m)).collect::<Vec<_>>()
     };
@@ -109,123 +131,115 @@ pub fn write_plots_and_report(
             xy(&p.poses),
         ));
     }
-    let charts = [
-        (
-            "paths.svg",
-            Chart {
-                title: format!("{}: rear-axle paths over the terrain", head.name),
-                x_label: "x (m)".into(),
-                y_label: "y (m)".into(),
-                series: paths,
-                areas: head.areas.clone(),
-                equal_aspect: true,
-                ..Default::default()
-            },
-        ),
-        (
-            "slip.svg",
-            Chart {
-                title: "slip angles and the μ under each axle".into(),
-                x_label: "t (s)".into(),
-                y_label: "angle (deg) / μ × 10".into(),
-                series: [
-                    Series::new(
-                        "α (deg)",
-                        samples
-                            .iter()
-                            .map(|x| (x.t_s, deg(x.kin.alpha_rad)))
-                            .collect(),
-                    ),
-                    Series::new(
-                        "β (deg)",
-                        samples
-                            .iter()
-                            .map(|x| (x.t_s, deg(x.kin.beta_rad)))
-                            .collect(),
-                    ),
-                    Series::new(
-                        "μ rear × 10",
-                        samples
-                            .iter()
-                            .map(|x| (x.t_s, 5.0 * (x.wheels[2].mu + x.wheels[3].mu)))
-                            .collect(),
-                    )
-                    .dashed(),
-                    Series::new(
-                        "μ front × 10",
-                        samples
-                            .iter()
-                            .map(|x| (x.t_s, 5.0 * (x.wheels[0].mu + x.wheels[1].mu)))
-                            .collect(),
-                    )
-                    .dashed(),
-                ]
-                .into_iter()
-                .enumerate()
-                .filter(|(i, _)| *i < 2 || head.with_mu)
-                .map(|(_, x)| x)
-                .collect(),
-                ..Default::default()
-            },
-        ),
-        (
-            "errors.svg",
-            Chart {
-                title: "position error against the physics path (cf. paper Fig. 9, 13)".into(),
-                x_label: "t (s)".into(),
-                y_label: "error (m)".into(),
-                series: [
-                    Some(("replay", &a.paths.replay)),
-                    Some(("ideal dead reckoning", &a.paths.ideal)),
-                    a.paths.percentage.as_ref().map(|p| ("percentage model", p)),
-                ]
-                .into_iter()
-                .flatten()
-                .map(|(n, m)| {
-                    Series::new(
-                        n,
-                        t.iter().copied().zip(m.error_m.iter().copied()).collect(),
-                    )
-                })
-                .collect(),
-                ..Default::default()
-            },
-        ),
-        (
-            "k.svg",
-            Chart {
-                title: "slip percentages k = slip / γ over time".into(),
-                x_label: "t (s)".into(),
-                y_label: "k (fraction of γ)".into(),
-                series: vec![
-                    Series::new(
-                        "kα = α/γ",
-                        samples
-                            .iter()
-                            .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
-                            .map(|x| (x.t_s, x.kin.alpha_rad / x.kin.gamma_rad))
-                            .collect(),
-                    ),
-                    Series::new(
-                        "kβ = β/γ",
-                        samples
-                            .iter()
-                            .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
-                            .map(|x| (x.t_s, x.kin.beta_rad / x.kin.gamma_rad))
-                            .collect(),
-                    ),
-                ],
-                ..Default::default()
-            },
-        ),
-    ];
-    for (file, chart) in &charts {
-        let path = stage.path(file);
-        std::fs::write(&path, chart.to_svg()?).at(&path)?;
+    Chart {
+        title: format!("{}: rear-axle paths over the terrain", head.name),
+        x_label: "x (m)".into(),
+        y_label: "y (m)".into(),
+        series: paths,
+        areas: head.areas.clone(),
+        equal_aspect: true,
+        ..Default::default()
     }
-    let path = stage.path("report.md");
-    std::fs::write(&path, markdown(head, summary)).at(&path)?;
-    Ok(())
+}
+
+/// α and β over time, and the μ under each axle when `head` asks for it.
+fn slip_chart(head: &ReportHead, samples: &[Sample]) -> Chart {
+    Chart {
+        title: "slip angles and the μ under each axle".into(),
+        x_label: "t (s)".into(),
+        y_label: "angle (deg) / μ × 10".into(),
+        series: [
+            Series::new(
+                "α (deg)",
+                samples
+                    .iter()
+                    .map(|x| (x.t_s, deg(x.kin.alpha_rad)))
+                    .collect(),
+            ),
+            Series::new(
+                "β (deg)",
+                samples
+                    .iter()
+                    .map(|x| (x.t_s, deg(x.kin.beta_rad)))
+                    .collect(),
+            ),
+            Series::new(
+                "μ rear × 10",
+                samples
+                    .iter()
+                    .map(|x| (x.t_s, 5.0 * (x.wheels[2].mu + x.wheels[3].mu)))
+                    .collect(),
+            )
+            .dashed(),
+            Series::new(
+                "μ front × 10",
+                samples
+                    .iter()
+                    .map(|x| (x.t_s, 5.0 * (x.wheels[0].mu + x.wheels[1].mu)))
+                    .collect(),
+            )
+            .dashed(),
+        ]
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| *i < 2 || head.with_mu)
+        .map(|(_, x)| x)
+        .collect(),
+        ..Default::default()
+    }
+}
+
+/// Each model's position error against the trace's path over time.
+fn errors_chart(samples: &[Sample], a: &Analysis) -> Chart {
+    let t: Vec<f64> = samples.iter().map(|x| x.t_s).collect();
+    Chart {
+        title: "position error against the physics path (cf. paper Fig. 9, 13)".into(),
+        x_label: "t (s)".into(),
+        y_label: "error (m)".into(),
+        series: [
+            Some(("replay", &a.paths.replay)),
+            Some(("ideal dead reckoning", &a.paths.ideal)),
+            a.paths.percentage.as_ref().map(|p| ("percentage model", p)),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|(n, m)| {
+            Series::new(
+                n,
+                t.iter().copied().zip(m.error_m.iter().copied()).collect(),
+            )
+        })
+        .collect(),
+        ..Default::default()
+    }
+}
+
+/// The slip percentages α/γ and β/γ over time (where |γ| > 0.01°).
+fn k_chart(samples: &[Sample]) -> Chart {
+    Chart {
+        title: "slip percentages k = slip / γ over time".into(),
+        x_label: "t (s)".into(),
+        y_label: "k (fraction of γ)".into(),
+        series: vec![
+            Series::new(
+                "kα = α/γ",
+                samples
+                    .iter()
+                    .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
+                    .map(|x| (x.t_s, x.kin.alpha_rad / x.kin.gamma_rad))
+                    .collect(),
+            ),
+            Series::new(
+                "kβ = β/γ",
+                samples
+                    .iter()
+                    .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
+                    .map(|x| (x.t_s, x.kin.beta_rad / x.kin.gamma_rad))
+                    .collect(),
+            ),
+        ],
+        ..Default::default()
+    }
 }
 
 /// The key figures as a plain-text table (for the terminal and report.md).
@@ -304,9 +318,13 @@ fn markdown(head: &ReportHead, summary: &Summary) -> String {
     for (k, v) in key_figures(summary) {
         let _ = writeln!(md, "| {k} | {v} |");
     }
+    let _ = write!(
+        md,
+        "\n**Replay.** Eq. (1)/(3)/(5) with the measured α, β are exact rigid-body kinematics, "
+    );
     let _ = writeln!(
         md,
-        "\n**Replay.** Eq. (1)/(3)/(5) with the measured α, β are exact rigid-body kinematics, so the replay must follow the physics path up to integration error: its final error is {:.2e} of the distance travelled (maximum {:.4} m).\n",
+        "so the replay must follow the physics path up to integration error: its final error is {:.2e} of the distance travelled (maximum {:.4} m).\n",
         summary.replay_final_error_m / summary.distance_m.max(1e-12),
         summary.replay_max_error_m
     );
