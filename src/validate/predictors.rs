@@ -826,42 +826,12 @@ pub fn out_of_sample() -> Result<(OosFindings, Vec<(String, String)>)> {
         csv_header.push(format!("{}_mean_abs_error", p.key()));
         csv_header.push(format!("{}_max_abs_error", p.key()));
     }
-    let mut turn_rows = Vec::new();
-    for (set, turns) in SETS.iter().zip(&all) {
-        for t in turns {
-            turn_rows.push(vec![
-                set.key.to_string(),
-                num(t.speed_mps),
-                num(t.radius_m),
-                num(t.gamma_rad.to_degrees()),
-                num(t.lat_accel_mps2),
-                num(t.alpha_rad.to_degrees()),
-                num(t.beta_rad.to_degrees()),
-                num(t.per),
-            ]);
-        }
-    }
     let files = vec![
         (
             "predictors.csv".to_string(),
             csv_text(&csv_header, &csv_rows),
         ),
-        (
-            "grid.csv".to_string(),
-            csv_text(
-                &[
-                    "car",
-                    "speed_mps",
-                    "radius_m",
-                    "steering_deg",
-                    "lat_accel_mps2",
-                    "alpha_deg",
-                    "beta_deg",
-                    "per",
-                ],
-                &turn_rows,
-            ),
-        ),
+        ("grid.csv".to_string(), grid_csv(&all)),
     ];
     // Why the compliance trails on saturating tyres: slip per unit a_y
     // grows toward the limit, so one D is too large at low a_y.
@@ -919,6 +889,38 @@ pub fn out_of_sample() -> Result<(OosFindings, Vec<(String, String)>)> {
         },
         files,
     ))
+}
+
+/// grid.csv: every turn of every car.
+fn grid_csv(all: &[Vec<Turn>]) -> String {
+    let mut turn_rows = Vec::new();
+    for (set, turns) in SETS.iter().zip(all) {
+        for t in turns {
+            turn_rows.push(vec![
+                set.key.to_string(),
+                num(t.speed_mps),
+                num(t.radius_m),
+                num(t.gamma_rad.to_degrees()),
+                num(t.lat_accel_mps2),
+                num(t.alpha_rad.to_degrees()),
+                num(t.beta_rad.to_degrees()),
+                num(t.per),
+            ]);
+        }
+    }
+    csv_text(
+        &[
+            "car",
+            "speed_mps",
+            "radius_m",
+            "steering_deg",
+            "lat_accel_mps2",
+            "alpha_deg",
+            "beta_deg",
+            "per",
+        ],
+        &turn_rows,
+    )
 }
 
 /// The anchor turn of every car, by key (both report sizes run it).

@@ -9,6 +9,11 @@ use crate::kinematics::geometry::GeometryKind;
 use crate::physics::vehicle::BodySpec;
 use crate::scenario::{parse, Scenario, ScenarioError};
 
+use super::template::Fill;
+
+/// A validation run's scenario, its values at `{{name}}` placeholders.
+const SCENARIO: &str = include_str!("vehicle_scenario.ron");
+
 /// Parameters of a validation run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VehicleParams {
@@ -128,45 +133,36 @@ impl VehicleParams {
                 (
                     format!("Articulated(l1_m: {:?}, l2_m: {:?})", l / 2.0, l / 2.0),
                     format!(
-                        "front_frame: (mass_kg: {m1:?}, yaw_inertia_kgm2: {i1:?}, cg_from_axle_m: {c1:?}), rear_frame: (mass_kg: {m2:?}, yaw_inertia_kgm2: {i2:?}, cg_from_axle_m: {c2:?}), articulation: (stiffness_nm_per_rad: 2.0e6, damping_nms_per_rad: 1.0e5, max_torque_nm: 1.0e5),"
-                    ),
+                        "front_frame: (mass_kg: {m1:?}, yaw_inertia_kgm2: {i1:?}, cg_from_axle_m: {c1:?}), "
+                    ) + &format!(
+                        "rear_frame: (mass_kg: {m2:?}, yaw_inertia_kgm2: {i2:?}, cg_from_axle_m: {c2:?}), "
+                    ) + "articulation: (stiffness_nm_per_rad: 2.0e6, damping_nms_per_rad: 1.0e5, max_torque_nm: 1.0e5),",
                     "All",
                 )
             }
         };
-        format!(
-            r#"Scenario(
-    name: "{name}",
-    duration_s: {duration:?},
-    dt_s: {dt:?},
-    output_interval_s: 0.01,
-    vehicle: (
-        geometry: {geometry},
-        track_m: 1.5,
-        {bodies}
-        cg_height_m: {h:?},
-        front_tyre: {ft},
-        rear_tyre: {rt},
-        drive: {drive},
-        max_drive_force_n: 8000.0,
-        max_steering_deg: 45.0,
-        steering_rate_degps: 60.0,
-    ),
-    terrain: (default_mu: {mu:?}),
-    driver: (steering: {steering}, speed: Constant({v:?})),
-    analysis: (steady_after_s: {steady:?}),
-)"#,
-            duration = self.duration_s,
-            dt = self.dt_s,
-            h = self.cg_height_m,
-            ft = self.front_tyre,
-            rt = self.rear_tyre,
-            mu = self.mu,
-            steering = self.steering,
-            drive = self.drive.unwrap_or(drive),
-            v = self.speed_mps,
-            steady = self.steady_after_s,
-        )
+        // The template's placeholders take the values as RON writes them
+        // (`{:?}` of an f64 is a float literal); its last newline is the
+        // file's, not the scenario's.
+        let d = |x: f64| format!("{x:?}");
+        Fill::new()
+            .set("name", name)
+            .set("duration", d(self.duration_s))
+            .set("dt", d(self.dt_s))
+            .set("geometry", geometry)
+            .set("bodies", bodies)
+            .set("h", d(self.cg_height_m))
+            .set("ft", self.front_tyre.as_str())
+            .set("rt", self.rear_tyre.as_str())
+            .set("drive", self.drive.unwrap_or(drive))
+            .set("mu", d(self.mu))
+            .set("steering", self.steering.as_str())
+            .set("v", d(self.speed_mps))
+            .set("steady", d(self.steady_after_s))
+            .render("vehicle_scenario.ron", SCENARIO)
+            .expect("every placeholder of vehicle_scenario.ron has its value")
+            .trim_end_matches('\n')
+            .to_string()
     }
 
     /// The checked scenario; an error names the run and the field that

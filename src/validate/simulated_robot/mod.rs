@@ -765,6 +765,43 @@ fn render_families(mut fill: Fill, f: &Findings) -> Fill {
     };
     let mut ranked: Vec<&FamilyRow> = rows.iter().collect();
     ranked.sort_by(|a, b| a.held_out_path_m.total_cmp(&b.held_out_path_m));
+    fill.insert("families_table", families_table(&ranked));
+    let best = ranked[0];
+    fill.insert("winner_family", format!("`{}`", best.family));
+    fill.insert(
+        "winner_held_out",
+        format!(
+            "{:.3} m mean RMS path error over the 15 held-out logs (other circles {:.3} m, {:.2} °/s; slaloms {:.3} m, {:.2} °/s)",
+            best.held_out_path_m, best.other_circles[0], best.other_circles[1], best.slaloms[0], best.slaloms[1]
+        ),
+    );
+    fill.insert(
+        "runner_up",
+        ranked.get(1).map_or(String::new(), |r| {
+            format!("`{}` ({:.3} m)", r.family, r.held_out_path_m)
+        }),
+    );
+    match &f.winner {
+        Some(w) => render_winner(&mut fill, w),
+        None => {
+            for k in [
+                "winner_table",
+                "winner_cost",
+                "winner_summary",
+                "calibrated_family",
+            ] {
+                fill.insert(
+                    k,
+                    "(not calibrated: run `cosim validate --calibrate-families`)",
+                );
+            }
+        }
+    }
+    fill
+}
+
+/// The tyre families ranked by held-out path error, markdown.
+fn families_table(ranked: &[&FamilyRow]) -> String {
     let header = [
         "rank",
         "family",
@@ -808,104 +845,76 @@ fn render_families(mut fill: Fill, f: &Findings) -> Fill {
             ]
         })
         .collect();
-    fill.insert("families_table", md_table(&header, &table));
-    let best = ranked[0];
-    fill.insert("winner_family", format!("`{}`", best.family));
+    md_table(&header, &table)
+}
+
+/// The calibrated family's placeholders: its fitted fields, its cost and
+/// their one-line summary.
+fn render_winner(fill: &mut Fill, w: &Winner) {
+    fill.insert("calibrated_family", format!("`{}`", w.family));
+    let t: Vec<Vec<String>> = w
+        .fitted
+        .iter()
+        .map(|x| {
+            vec![
+                format!("`{}`", x.field),
+                format!("{:.4}", x.value),
+                x.std_error.map_or("—".into(), |s| format!("{s:.2e}")),
+                x.simulator.map_or("—".into(), |s| format!("{s}")),
+            ]
+        })
+        .collect();
     fill.insert(
-        "winner_held_out",
-        format!(
-            "{:.3} m mean RMS path error over the 15 held-out logs (other circles {:.3} m, {:.2} °/s; slaloms {:.3} m, {:.2} °/s)",
-            best.held_out_path_m, best.other_circles[0], best.other_circles[1], best.slaloms[0], best.slaloms[1]
+        "winner_table",
+        md_table(
+            &[
+                "field",
+                "calibrated",
+                "σ (Gauss–Newton)",
+                "simulator's setting",
+            ],
+            &t,
         ),
     );
     fill.insert(
-        "runner_up",
-        ranked.get(1).map_or(String::new(), |r| {
-            format!("`{}` ({:.3} m)", r.family, r.held_out_path_m)
-        }),
+        "winner_cost",
+        format!(
+            "J {:.2} → {:.2} after {:.0} evaluations ({:.0} refused)",
+            w.cost[0], w.cost[1], w.evaluations[0], w.evaluations[1]
+        ),
     );
-    match &f.winner {
-        Some(w) => {
-            fill.insert("calibrated_family", format!("`{}`", w.family));
-            let t: Vec<Vec<String>> = w
-                .fitted
-                .iter()
-                .map(|x| {
-                    vec![
-                        format!("`{}`", x.field),
-                        format!("{:.4}", x.value),
-                        x.std_error.map_or("—".into(), |s| format!("{s:.2e}")),
-                        x.simulator.map_or("—".into(), |s| format!("{s}")),
-                    ]
-                })
-                .collect();
-            fill.insert(
-                "winner_table",
-                md_table(
-                    &[
-                        "field",
-                        "calibrated",
-                        "σ (Gauss–Newton)",
-                        "simulator's setting",
-                    ],
-                    &t,
-                ),
-            );
-            fill.insert(
-                "winner_cost",
+    fill.insert(
+        "winner_summary",
+        w.fitted
+            .iter()
+            .map(|x| {
+                // σ above half the value: the logs do not pin it down.
+                let identified = x.std_error.map_or(String::new(), |s| {
+                    let note = if s > 0.5 * x.value.abs() {
+                        ", not identified"
+                    } else {
+                        ""
+                    };
+                    format!(" ± {s:.3}{note}")
+                });
                 format!(
-                    "J {:.2} → {:.2} after {:.0} evaluations ({:.0} refused)",
-                    w.cost[0], w.cost[1], w.evaluations[0], w.evaluations[1]
-                ),
-            );
-            fill.insert(
-                "winner_summary",
-                w.fitted
-                    .iter()
-                    .map(|x| {
-                        // σ above half the value: the logs do not pin it down.
-                        let identified = x.std_error.map_or(String::new(), |s| {
-                            let note = if s > 0.5 * x.value.abs() {
-                                ", not identified"
-                            } else {
-                                ""
-                            };
-                            format!(" ± {s:.3}{note}")
-                        });
-                        format!(
-                            "{} {:.3}{identified}{}",
-                            x.field
-                                .rsplit('.')
-                                .take(2)
-                                .collect::<Vec<_>>()
-                                .into_iter()
-                                .rev()
-                                .collect::<Vec<_>>()
-                                .join("."),
-                            x.value,
-                            x.simulator
-                                .map_or(String::new(), |s| format!(" (simulator {s})"))
-                        )
-                    })
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            );
-        }
-        None => {
-            for k in [
-                "winner_table",
-                "winner_cost",
-                "winner_summary",
-                "calibrated_family",
-            ] {
-                fill.insert(
-                    k,
-                    "(not calibrated: run `cosim validate --calibrate-families`)",
-                );
-            }
-        }
-    }
-    fill
+                    "{} {:.3}{identified}{}",
+                    x.field
+                        .rsplit('.')
+                        .take(2)
+                        .collect::<Vec<_>>()
+                        .into_iter()
+                        .rev()
+                        .collect::<Vec<_>>()
+                        .join("."),
+                    x.value,
+                    x.simulator
+                        .map_or(String::new(), |s| format!(" (simulator {s})"))
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
 }
 
 fn render_damping(mut fill: Fill, f: &Findings) -> Fill {
@@ -979,10 +988,21 @@ fn render_slaloms(mut fill: Fill, f: &Findings) -> Fill {
     let [sim, kin, pct] = s.means;
     fill.insert(
         "slalom_summary",
-        format!(
-            "the calibrated simulator {:.3} m and {:.2} °/s (mean RMS path and yaw-rate error over the 5 slaloms), the percentage model (k_α = {:.4}, k_β = {:.4}) {:.3} m and {:.2} °/s, ideal dead reckoning with the calibrated gain {:.3} m and {:.2} °/s",
-            sim[0], sim[1], s.same_speed_k[0], s.same_speed_k[1], pct[0], pct[1], kin[0], kin[1]
-        ),
+        [
+            format!(
+                "the calibrated simulator {:.3} m and {:.2} °/s (mean RMS path and yaw-rate error over the 5 slaloms)",
+                sim[0], sim[1]
+            ),
+            format!(
+                "the percentage model (k_α = {:.4}, k_β = {:.4}) {:.3} m and {:.2} °/s",
+                s.same_speed_k[0], s.same_speed_k[1], pct[0], pct[1]
+            ),
+            format!(
+                "ideal dead reckoning with the calibrated gain {:.3} m and {:.2} °/s",
+                kin[0], kin[1]
+            ),
+        ]
+        .join(", "),
     );
     fill.insert(
         "effective_gain",
@@ -1025,11 +1045,17 @@ fn render_slaloms(mut fill: Fill, f: &Findings) -> Fill {
     );
     fill.insert(
         "lag_summary",
-        format!(
-            "the log's yaw rate follows g V tan γ(t − τ)/L best at τ = {:.0} ms (g = {:.3}, RMS residual {:.2} °/s; {:.2} °/s at τ = 0), the calibrated simulator's at τ = {:.0} ms (g = {:.3}, {:.2} °/s; {:.2} °/s at τ = 0)",
-            1000.0 * s.log_lag.delay_s, s.log_lag.gain, s.log_lag.rms_degps, s.log_lag.rms_no_delay_degps,
-            1000.0 * s.simulator_lag.delay_s, s.simulator_lag.gain, s.simulator_lag.rms_degps, s.simulator_lag.rms_no_delay_degps
-        ),
+        [
+            format!(
+                "the log's yaw rate follows g V tan γ(t − τ)/L best at τ = {:.0} ms (g = {:.3}, RMS residual {:.2} °/s; {:.2} °/s at τ = 0)",
+                1000.0 * s.log_lag.delay_s, s.log_lag.gain, s.log_lag.rms_degps, s.log_lag.rms_no_delay_degps
+            ),
+            format!(
+                "the calibrated simulator's at τ = {:.0} ms (g = {:.3}, {:.2} °/s; {:.2} °/s at τ = 0)",
+                1000.0 * s.simulator_lag.delay_s, s.simulator_lag.gain, s.simulator_lag.rms_degps, s.simulator_lag.rms_no_delay_degps
+            ),
+        ]
+        .join(", "),
     );
     fill
 }
