@@ -164,6 +164,49 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
     let text = crate::scenario::read_text(path, "calibration file")?;
     let file: CalibrationFile = crate::scenario::from_ron(&text, path)?;
     let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(&text).find(p);
+    check_file(path, &text, &file)?;
+    let scenario_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
+    let scenario_text = crate::scenario::read_text(&scenario_path, "scenario").map_err(|e| {
+        let p = pos("scenario");
+        located(
+            p.line,
+            p.col,
+            format!("scenario {}: {}", scenario_path.display(), e.message),
+        )
+    })?;
+    let spec_text = crate::scenario::read_text(spec_path, "log spec")?;
+    let c = Calibration {
+        file,
+        scenario_path,
+        scenario_text,
+        spec_text,
+        spec_path: spec_path.to_path_buf(),
+    };
+    // Every field must be settable and every starting value valid: a
+    // refusal names the free parameter, in the calibration file.
+    let start = c.start();
+    for (i, f) in c.file.free.iter().enumerate() {
+        let (text, field) = match f.field.strip_prefix("log.") {
+            Some(p) => (&c.spec_text, p),
+            None => (&c.scenario_text, f.field.as_str()),
+        };
+        if let Err(e) = set_field(text, field, &format!("{:?}", start[i])) {
+            let p = pos(&format!("free[{i}].field"));
+            return Err(located(p.line, p.col, format!("free[{i}].field: {}", e.0)));
+        }
+    }
+    if let Err(e) = c.apply_checked(&start) {
+        return Err(start_refusal(path, &text, &c, &start, e));
+    }
+    Ok(c)
+}
+
+/// The calibration file's own values: the free parameters and their
+/// bounds, the weights, the horizon and the evaluation budget.
+fn check_file(path: &Path, text: &str, file: &CalibrationFile) -> Result<()> {
+    let located =
+        |line, col, message: String| Error::Scenario(ScenarioError::at(path, line, col, message));
+    let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(text).find(p);
     if file.free.is_empty() {
         let p = pos("free");
         return Err(located(p.line, p.col, "free lists no parameter".into()));
@@ -248,90 +291,66 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
             ),
         ));
     }
-    let scenario_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
-    let scenario_text = crate::scenario::read_text(&scenario_path, "scenario").map_err(|e| {
-        let p = pos("scenario");
-        located(
-            p.line,
-            p.col,
-            format!("scenario {}: {}", scenario_path.display(), e.message),
-        )
-    })?;
-    let spec_text = crate::scenario::read_text(spec_path, "log spec")?;
-    let c = Calibration {
-        file,
-        scenario_path,
-        scenario_text,
-        spec_text,
-        spec_path: spec_path.to_path_buf(),
+    Ok(())
+}
+
+/// The refusal `e` of the starting values `start` of calibration `c` (read
+/// from `path`, text `text`), located where the fault is.
+fn start_refusal(path: &Path, text: &str, c: &Calibration, start: &[f64], e: Refusal) -> Error {
+    let located =
+        |line, col, message: String| Error::Scenario(ScenarioError::at(path, line, col, message));
+    let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(text).find(p);
+    let free_at = |field: Option<&str>| {
+        c.file
+            .free
+            .iter()
+            .position(|f| Some(f.field.as_str()) == field)
     };
-    // Every field must be settable and every starting value valid: a
-    // refusal names the free parameter, in the calibration file.
-    let start = c.start();
-    for (i, f) in c.file.free.iter().enumerate() {
-        let (text, field) = match f.field.strip_prefix("log.") {
-            Some(p) => (&c.spec_text, p),
-            None => (&c.scenario_text, f.field.as_str()),
-        };
-        if let Err(e) = set_field(text, field, &format!("{:?}", start[i])) {
-            let p = pos(&format!("free[{i}].field"));
-            return Err(located(p.line, p.col, format!("free[{i}].field: {}", e.0)));
+    match e {
+        // The starting value of a free field is out of its range.
+        Refusal::Scenario(e) | Refusal::Spec(e) if free_at(e.field.as_deref()).is_some() => {
+            let i = free_at(e.field.as_deref()).expect("found");
+            let p = pos(&format!("free[{i}]"));
+            located(
+                p.line,
+                p.col,
+                format!(
+                    "free[{i}] ({}) starting at {}: {}",
+                    c.file.free[i].field, start[i], e.message
+                ),
+            )
         }
-    }
-    if let Err(e) = c.apply_checked(&start) {
-        let free_at = |field: Option<&str>| {
-            c.file
-                .free
-                .iter()
-                .position(|f| Some(f.field.as_str()) == field)
-        };
-        return Err(match e {
-            // The starting value of a free field is out of its range.
-            Refusal::Scenario(e) | Refusal::Spec(e) if free_at(e.field.as_deref()).is_some() => {
-                let i = free_at(e.field.as_deref()).expect("found");
-                let p = pos(&format!("free[{i}]"));
-                located(
-                    p.line,
-                    p.col,
-                    format!(
-                        "free[{i}] ({}) starting at {}: {}",
-                        c.file.free[i].field, start[i], e.message
-                    ),
-                )
-            }
-            // The spec is at fault by itself: its own location and field.
-            Refusal::Spec(e) => Error::Scenario(ScenarioError {
-                field: e.field.map(|f| f.trim_start_matches("log.").to_string()),
-                ..e
-            }),
-            Refusal::Scenario(e) => {
-                match crate::scenario::parse(&c.scenario_text) {
-                    // The base scenario is at fault by itself: its own location.
-                    Err(own) => Error::Scenario(ScenarioError {
-                        file: c.scenario_path.clone(),
-                        ..own
-                    }),
-                    // The starting values together break another field.
-                    Ok(_) => {
-                        let p = pos("free");
-                        located(
-                            p.line,
-                            p.col,
-                            format!(
-                                "the starting values {start:?} make {} invalid: {}:{}: {}",
-                                c.scenario_path.display(),
-                                e.line,
-                                e.col,
-                                e.message
-                            ),
-                        )
-                    }
+        // The spec is at fault by itself: its own location and field.
+        Refusal::Spec(e) => Error::Scenario(ScenarioError {
+            field: e.field.map(|f| f.trim_start_matches("log.").to_string()),
+            ..e
+        }),
+        Refusal::Scenario(e) => {
+            match crate::scenario::parse(&c.scenario_text) {
+                // The base scenario is at fault by itself: its own location.
+                Err(own) => Error::Scenario(ScenarioError {
+                    file: c.scenario_path.clone(),
+                    ..own
+                }),
+                // The starting values together break another field.
+                Ok(_) => {
+                    let p = pos("free");
+                    located(
+                        p.line,
+                        p.col,
+                        format!(
+                            "the starting values {start:?} make {} invalid: {}:{}: {}",
+                            c.scenario_path.display(),
+                            e.line,
+                            e.col,
+                            e.message
+                        ),
+                    )
                 }
             }
-            Refusal::Other(e) => e.context(path.display().to_string()),
-        });
+        }
+        Refusal::Other(e) => e.context(path.display().to_string()),
     }
-    Ok(c)
 }
 
 /// Most Nelder–Mead iterations a calibration file may ask for.
@@ -786,63 +805,7 @@ pub fn calibrate_plans(
     let runs = problem.runs(&values, true)?;
     let r0 = problem.residuals(&runs);
     let cost: f64 = r0.iter().map(|x| x * x).sum();
-    // Jacobian of the residuals in the scaled parameters, one-sided
-    // differences: forward, or backward where the forward point is beyond
-    // a bound or refused by the checks. A parameter with neither side
-    // available gets no standard error (and neither do the others: the
-    // covariance needs the whole Jacobian).
-    let n = values.len();
-    let m = r0.len();
-    let h = 1e-3;
-    let mut jac = nalgebra::DMatrix::<f64>::zeros(m, n);
-    let mut complete = true;
-    for j in 0..n {
-        let column = [h, -h].into_iter().find_map(|step| {
-            let mut u = u_best.clone();
-            u[j] += step;
-            if !(0.0..=1.0).contains(&u[j]) {
-                return None;
-            }
-            let r = problem.residuals(&problem.runs(&problem.values(&u), false).ok()?);
-            Some(
-                r.iter()
-                    .zip(&r0)
-                    .map(|(a, b)| (a - b) / step)
-                    .collect::<Vec<_>>(),
-            )
-        });
-        match column {
-            Some(col) => {
-                for (i, d) in col.into_iter().enumerate() {
-                    jac[(i, j)] = d;
-                }
-            }
-            None => complete = false,
-        }
-    }
-    let s2 = cost / (m.saturating_sub(n).max(1)) as f64;
-    // A covariance with a non-positive variance is numerical residue of a
-    // singular JᵀJ, not an estimate: then neither σ nor correlations.
-    let inverse = complete
-        .then(|| (jac.transpose() * &jac).try_inverse())
-        .flatten()
-        .filter(|inv| (0..n).all(|j| inv[(j, j)] > 0.0));
-    let std_errors = (0..n)
-        .map(|j| {
-            inverse.as_ref().map(|inv| {
-                (s2 * inv[(j, j)]).max(0.0).sqrt() * (c.file.free[j].max - c.file.free[j].min)
-            })
-        })
-        .collect();
-    let correlation = inverse.as_ref().map(|inv| {
-        (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| inv[(i, j)] / (inv[(i, i)] * inv[(j, j)]).max(1e-300).sqrt())
-                    .collect()
-            })
-            .collect()
-    });
+    let (std_errors, correlation) = covariance(&problem, &u_best, &r0, cost);
     let (_, spec) = c.apply(&values)?;
     let logs = if c.reads_logs() {
         reread(plans, &spec, reference, c.moves_reference())?
@@ -890,23 +853,7 @@ pub fn calibrate_plans(
             (l.plan.name.clone(), *mm, per, *per_sim)
         })
         .collect();
-    let (mut scenario_text, spec_text) = c.texts(&values)?;
-    if let Some((ka, kb)) = k {
-        scenario_text = set_field(&scenario_text, "analysis.k_alpha", &format!("{ka:?}"))
-            .map_err(|e| Error::BadInput(e.0))?;
-        scenario_text = set_field(&scenario_text, "analysis.k_beta", &format!("{kb:?}"))
-            .map_err(|e| Error::BadInput(e.0))?;
-    }
-    if let Some(l) = speed_linear_k {
-        let value = format!(
-            "(k_alpha: {:?}, k_alpha_per_mps: {:?}, k_beta: {:?}, k_beta_per_mps: {:?})",
-            l.k_alpha, l.k_alpha_per_mps, l.k_beta, l.k_beta_per_mps
-        );
-        scenario_text = set_field(&scenario_text, "analysis.speed_linear_k", &value)
-            .map_err(|e| Error::BadInput(e.0))?;
-    }
-    crate::scenario::parse(&scenario_text)
-        .map_err(|e| Error::BadInput(format!("the calibrated scenario: {e}")))?;
+    let (scenario_text, spec_text) = calibrated_texts(c, &values, k, speed_linear_k)?;
     Ok(Calibrated {
         values,
         std_errors,
@@ -924,6 +871,105 @@ pub fn calibrate_plans(
         spec_text,
         reference,
     })
+}
+
+/// Standard errors and correlations of the calibrated values from the
+/// Jacobian of the residuals `r0` at the scaled best point `u_best` of cost
+/// `cost` (Gauss–Newton).
+#[allow(clippy::type_complexity)]
+fn covariance(
+    problem: &Problem,
+    u_best: &[f64],
+    r0: &[f64],
+    cost: f64,
+) -> (Vec<Option<f64>>, Option<Vec<Vec<f64>>>) {
+    let c = problem.calibration;
+    let n = u_best.len();
+    // Jacobian of the residuals in the scaled parameters, one-sided
+    // differences: forward, or backward where the forward point is beyond
+    // a bound or refused by the checks. A parameter with neither side
+    // available gets no standard error (and neither do the others: the
+    // covariance needs the whole Jacobian).
+    let m = r0.len();
+    let h = 1e-3;
+    let mut jac = nalgebra::DMatrix::<f64>::zeros(m, n);
+    let mut complete = true;
+    for j in 0..n {
+        let column = [h, -h].into_iter().find_map(|step| {
+            let mut u = u_best.to_vec();
+            u[j] += step;
+            if !(0.0..=1.0).contains(&u[j]) {
+                return None;
+            }
+            let r = problem.residuals(&problem.runs(&problem.values(&u), false).ok()?);
+            Some(
+                r.iter()
+                    .zip(r0)
+                    .map(|(a, b)| (a - b) / step)
+                    .collect::<Vec<_>>(),
+            )
+        });
+        match column {
+            Some(col) => {
+                for (i, d) in col.into_iter().enumerate() {
+                    jac[(i, j)] = d;
+                }
+            }
+            None => complete = false,
+        }
+    }
+    let s2 = cost / (m.saturating_sub(n).max(1)) as f64;
+    // A covariance with a non-positive variance is numerical residue of a
+    // singular JᵀJ, not an estimate: then neither σ nor correlations.
+    let inverse = complete
+        .then(|| (jac.transpose() * &jac).try_inverse())
+        .flatten()
+        .filter(|inv| (0..n).all(|j| inv[(j, j)] > 0.0));
+    let std_errors = (0..n)
+        .map(|j| {
+            inverse.as_ref().map(|inv| {
+                (s2 * inv[(j, j)]).max(0.0).sqrt() * (c.file.free[j].max - c.file.free[j].min)
+            })
+        })
+        .collect();
+    let correlation = inverse.as_ref().map(|inv| {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| inv[(i, j)] / (inv[(i, i)] * inv[(j, j)]).max(1e-300).sqrt())
+                    .collect()
+            })
+            .collect()
+    });
+    (std_errors, correlation)
+}
+
+/// The calibrated scenario and spec texts at `values`, the scenario with
+/// the logs' percentages `k` and `speed_linear_k` in its analysis, checked.
+fn calibrated_texts(
+    c: &Calibration,
+    values: &[f64],
+    k: Option<(f64, f64)>,
+    speed_linear_k: Option<super::horizon::PercentageLaw>,
+) -> Result<(String, String)> {
+    let (mut scenario_text, spec_text) = c.texts(values)?;
+    if let Some((ka, kb)) = k {
+        scenario_text = set_field(&scenario_text, "analysis.k_alpha", &format!("{ka:?}"))
+            .map_err(|e| Error::BadInput(e.0))?;
+        scenario_text = set_field(&scenario_text, "analysis.k_beta", &format!("{kb:?}"))
+            .map_err(|e| Error::BadInput(e.0))?;
+    }
+    if let Some(l) = speed_linear_k {
+        let value = format!(
+            "(k_alpha: {:?}, k_alpha_per_mps: {:?}, k_beta: {:?}, k_beta_per_mps: {:?})",
+            l.k_alpha, l.k_alpha_per_mps, l.k_beta, l.k_beta_per_mps
+        );
+        scenario_text = set_field(&scenario_text, "analysis.speed_linear_k", &value)
+            .map_err(|e| Error::BadInput(e.0))?;
+    }
+    crate::scenario::parse(&scenario_text)
+        .map_err(|e| Error::BadInput(format!("the calibrated scenario: {e}")))?;
+    Ok((scenario_text, spec_text))
 }
 
 /// The columns of fit.csv.
@@ -987,15 +1033,19 @@ pub fn write(out_dir: &Path, c: &Calibration, r: &Calibrated) -> Result<()> {
         .collect();
     files.write("parameters.csv", csv_text(&pheader, &prow).as_bytes())?;
     let mut md = format!(
-        "# Calibration of {}\n\nNelder–Mead (argmin) on {} logs, {} evaluations ({} candidates refused: their scenario failed its check or their run diverged); error J = (1/N) Σ [w_p e_p² + w_r e_r² + w_v e_v² + w_h e_h²] from {:.6} to {:.6} (weights {:?}). Standard errors from the Jacobian of the residuals (Gauss–Newton; a lower bound where the model cannot follow the logs).\n\n",
+        "# Calibration of {}\n\nNelder–Mead (argmin) on {} logs, {} evaluations ({} candidates refused: their scenario failed its check or their run diverged); ",
         c.scenario_path.display(),
         r.fits.len(),
         r.evaluations,
         r.refused,
+    );
+    md += &format!(
+        "error J = (1/N) Σ [w_p e_p² + w_r e_r² + w_v e_v² + w_h e_h²] from {:.6} to {:.6} (weights {:?}). ",
         r.cost_start,
         r.cost,
         c.file.weights
     );
+    md += "Standard errors from the Jacobian of the residuals (Gauss–Newton; a lower bound where the model cannot follow the logs).\n\n";
     md += &crate::format::md_table(&pheader, &prow);
     md += "\nColumn corr_j is the estimate's correlation with the j-th parameter of this table (from the same covariance as the standard errors): near ±1, the logs cannot tell the two apart.\n";
     md += &format!(
