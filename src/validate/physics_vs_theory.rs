@@ -153,8 +153,8 @@ pub fn report(size: Size) -> Result<Report> {
     ))
 }
 
-/// 1. Steady state against theory: every geometry over speed × radius,
-/// steady_state.csv and a figure per geometry.
+/// Section 1, steady state against theory: every geometry over speed ×
+/// radius, steady_state.csv and a figure per geometry.
 fn steady_state(size: Size, files: &mut Files) -> Result<Steady> {
     let mut steady_anchor = BTreeMap::new();
     let speeds = size.pick(vec![2.0, 4.0, 6.0, 8.0, 10.0], vec![8.0]);
@@ -346,7 +346,7 @@ fn steady_charts(
     Ok(steady_svgs)
 }
 
-/// 2. Time-step convergence at V = 8 m/s, R = 40 m: the drift test's
+/// Section 2, time-step convergence at V = 8 m/s, R = 40 m: the drift test's
 /// figures by geometry, the largest change on halving dt (%) and the
 /// table (markdown; convergence.csv the same).
 fn convergence(
@@ -420,9 +420,9 @@ fn convergence(
     ))
 }
 
-/// 3. Saturation: a_y against γ at several μ (Fiala tyres, front drive so
-/// that the limit is understeer rather than a spin). The drift test's
-/// a_y/(μ g) at μ = 0.5, γ = 12°, and the largest a_y/(μ g) − 1.
+/// Section 3, saturation: a_y against γ at several μ (Fiala tyres, front
+/// drive so that the limit is understeer rather than a spin). The drift
+/// test's a_y/(μ g) at μ = 0.5, γ = 12°, and the largest a_y/(μ g) − 1.
 fn saturation(size: Size, files: &mut Files) -> Result<(f64, f64)> {
     let mut saturation_anchor = f64::NAN;
     let gammas = size.pick((1..=16).map(|g| g as f64).collect::<Vec<_>>(), vec![12.0]);
