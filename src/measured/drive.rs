@@ -8,10 +8,11 @@ use crate::log::LogSpec;
 use crate::physics::driver::SpeedSpec;
 use crate::scenario::file::SteeringFile;
 use crate::scenario::Scenario;
-use crate::trace::Trace;
+use crate::trace::{Sample, Trace};
 use crate::Result;
 
-use super::MeasuredLog;
+use super::{LogPlan, MeasuredLog};
+use crate::log::Estimated;
 
 /// Trace rows of a driven run (s): 50 Hz, above the logs' 30 Hz.
 pub const DRIVEN_OUTPUT_S: f64 = 0.02;
@@ -33,26 +34,69 @@ pub fn driven(base: &Scenario, log: &MeasuredLog, spec: &LogSpec) -> Result<Scen
         .samples
         .first()
         .ok_or_else(|| crate::Error::BadInput(format!("{}: no samples", log.plan.name)))?;
-    let lock = base.file().vehicle.max_steering_deg;
-    let gamma_deg = |c: f64| {
-        (spec.steering_gain * c + spec.steering_offset_rad)
+    let end = log.samples.last().map_or(0.0, |e| e.sample.t_s);
+    let command = Commands::new(base, spec);
+    let steering = log.samples.iter().map(|e| command.steering_point_deg(e));
+    let speed = log.samples.iter().map(|e| command.speed_point(e));
+    driven_head(base, &log.plan, first, end, steering.collect(), speed.collect())
+        .map_err(|v| out_of_range(&log.plan, first.line, log.samples.last().map(|e| e.line), v))
+}
+
+/// The log's commands as a driven run's profiles read them: the steering
+/// command through the spec's gain and offset, clamped to the lock (deg),
+/// and the log's speed, clamped to ±30 m/s.
+#[derive(Debug, Clone, Copy)]
+pub struct Commands {
+    gain: f64,
+    offset_rad: f64,
+    lock_deg: f64,
+}
+
+impl Commands {
+    /// The commands of logs read by `spec` for `base`'s vehicle.
+    pub fn new(base: &Scenario, spec: &LogSpec) -> Self {
+        Self {
+            gain: spec.steering_gain,
+            offset_rad: spec.steering_offset_rad,
+            lock_deg: base.file().vehicle.max_steering_deg,
+        }
+    }
+
+    /// γ (deg) of a steering command (rad, before gain and offset).
+    pub fn gamma_deg(&self, command_rad: f64) -> f64 {
+        (self.gain * command_rad + self.offset_rad)
             .to_degrees()
-            .clamp(-lock, lock)
-    };
-    let steering: Vec<(f64, f64)> = log
-        .samples
-        .iter()
-        .map(|e| (e.sample.t_s, gamma_deg(e.steering_command_rad)))
-        .collect();
-    let speed: Vec<(f64, f64)> = log
-        .samples
-        .iter()
-        .map(|e| (e.sample.t_s, e.sample.kin.v_mps.clamp(-30.0, 30.0)))
-        .collect();
-    let end = log.samples.last().map_or(0.0, |e| e.sample.t_s).max(0.1);
+            .clamp(-self.lock_deg, self.lock_deg)
+    }
+
+    /// The steering profile's point of sample `e` (s, deg).
+    pub fn steering_point_deg(&self, e: &Estimated) -> (f64, f64) {
+        (e.sample.t_s, self.gamma_deg(e.steering_command_rad))
+    }
+
+    /// The speed profile's point of sample `e` (s, m/s).
+    pub fn speed_point(&self, e: &Estimated) -> (f64, f64) {
+        (e.sample.t_s, e.sample.kin.v_mps.clamp(-30.0, 30.0))
+    }
+}
+
+/// `base` driven from the log's `first` sample to `end_s` by the
+/// profiles `steering` (s, deg) and `speed` (s, m/s): the whole log's, or
+/// its first point only for a run the rest is fed to as it streams
+/// ([`super::stream`]).
+pub fn driven_head(
+    base: &Scenario,
+    plan: &LogPlan,
+    first: &Estimated,
+    end_s: f64,
+    steering: Vec<(f64, f64)>,
+    speed: Vec<(f64, f64)>,
+) -> std::result::Result<Scenario, crate::scenario::Violation> {
+    let end = end_s.max(0.1);
     let k = first.sample.kin;
-    let edited = base.edited(|f| {
-        f.name = log.plan.name.clone();
+    let gamma0 = steering.first().map_or(0.0, |p| p.1);
+    base.edited(|f| {
+        f.name = plan.name.clone();
         f.duration_s = end;
         f.output_interval_s = DRIVEN_OUTPUT_S.max(f.dt_s);
         f.driver.steering = SteeringFile::ProfileDeg(steering);
@@ -65,25 +109,27 @@ pub fn driven(base: &Scenario, log: &MeasuredLog, spec: &LogSpec) -> Result<Scen
         f.start.y_m = k.y_m;
         f.start.heading_deg = crate::kinematics::wrap_angle(k.theta_rad).to_degrees();
         f.start.speed_mps = Some(k.v_mps);
-        f.start.gamma_deg = Some(gamma_deg(first.steering_command_rad));
-        f.analysis.steady_after_s = Some(log.plan.steady_after_s.min(end));
-    });
-    let s = edited.map_err(|v| out_of_range(log, v))?;
-    Ok(s)
+        f.start.gamma_deg = Some(gamma0);
+        f.analysis.steady_after_s = Some(plan.steady_after_s.min(end));
+    })
 }
 
 /// The log's first pose or speed, or its length, outside the scenario's
-/// ranges: the log's fault, refused at its first row (or last, for its
-/// length).
-fn out_of_range(log: &MeasuredLog, v: crate::scenario::Violation) -> crate::Error {
-    let first = log.samples.first().map_or(1, |e| e.line);
+/// ranges: the log's fault, refused at its first row (`first_line`), or
+/// its last (`last_line`) for its length.
+pub fn out_of_range(
+    plan: &LogPlan,
+    first_line: u64,
+    last_line: Option<u64>,
+    v: crate::scenario::Violation,
+) -> crate::Error {
     let line = if v.path.starts_with("start.") {
-        first
+        first_line
     } else {
-        log.samples.last().map_or(first, |e| e.line)
+        last_line.unwrap_or(first_line)
     };
     let message = format!("the scenario driven by this log: {}", v.message);
-    crate::log::LogError::new(&log.plan.path, line, message).into()
+    crate::log::LogError::new(&plan.path, line, message).into()
 }
 
 /// `base` driven by `log`'s throttle through the vehicle's motor map
@@ -130,21 +176,83 @@ pub struct Mismatch {
 /// their RMS (on a cosim-made circle the edge rows were 0.05° off in α and
 /// 0.4°/s in yaw rate, and calibration fitted the stiffness to them).
 pub fn compare(sim: &Trace, log: &MeasuredLog, edge_s: f64) -> Mismatch {
+    compare_with(sim, log, edge_s, None)
+}
+
+/// As [`compare`], with the open-loop lateral velocity at `lateral`'s
+/// point where given.
+pub fn compare_with(
+    sim: &Trace,
+    log: &MeasuredLog,
+    edge_s: f64,
+    lateral: Option<LateralPoint>,
+) -> Mismatch {
     let s = &sim.samples;
-    let mut sums = (0.0, 0.0, 0.0, 0.0);
-    let mut rates = 0usize;
-    let mut last = 0.0;
-    let mut j = 0;
     let (t0, t1) = match (log.samples.first(), log.samples.last()) {
         (Some(a), Some(b)) => (a.sample.t_s + edge_s, b.sample.t_s - edge_s),
         _ => (0.0, 0.0),
     };
+    let mut sums = MismatchSums::new(t0..=t1, lateral);
+    let mut j = 0;
     for e in &log.samples {
         let t = e.sample.t_s;
         while j + 2 < s.len() && s[j + 1].t_s < t {
             j += 1;
         }
-        let (a, b) = (&s[j], &s[(j + 1).min(s.len() - 1)]);
+        sums.add(e, &s[j], &s[(j + 1).min(s.len() - 1)]);
+    }
+    sums.finish()
+}
+
+/// The open-loop lateral-velocity comparison [`MismatchSums`] can make
+/// beside the path: the run's lateral velocity at the spec's velocity
+/// point (`horizon::lateral_velocity_mps`) against the log's.
+#[derive(Debug, Clone, Copy)]
+pub struct LateralPoint {
+    /// The vehicle's geometry (for the rear wheel angle).
+    pub geometry: crate::kinematics::Geometry,
+    /// x of the velocity point ahead of the rear axle (m).
+    pub point_x_m: f64,
+}
+
+/// The sums of [`compare`], fed one log sample at a time with the two
+/// trace samples around it (`a` the last before, `b` the first at or
+/// after it), so that a run and its log can be compared as they stream.
+#[derive(Debug, Clone)]
+pub struct MismatchSums {
+    rates: std::ops::RangeInclusive<f64>,
+    lateral: Option<LateralPoint>,
+    path_sq: f64,
+    yaw_rate_sq: f64,
+    speed_sq: f64,
+    heading_sq: f64,
+    lateral_sq: f64,
+    samples: usize,
+    rate_samples: usize,
+    last_m: f64,
+}
+
+impl MismatchSums {
+    /// Empty sums; the yaw rate, speed and lateral velocity are scored at
+    /// the log samples within `rates` (s).
+    pub fn new(rates: std::ops::RangeInclusive<f64>, lateral: Option<LateralPoint>) -> Self {
+        Self {
+            rates,
+            lateral,
+            path_sq: 0.0,
+            yaw_rate_sq: 0.0,
+            speed_sq: 0.0,
+            heading_sq: 0.0,
+            lateral_sq: 0.0,
+            samples: 0,
+            rate_samples: 0,
+            last_m: 0.0,
+        }
+    }
+
+    /// Adds log sample `e` against the run between its samples `a` and `b`.
+    pub fn add(&mut self, e: &Estimated, a: &Sample, b: &Sample) {
+        let t = e.sample.t_s;
         let w = if b.t_s > a.t_s {
             ((t - a.t_s) / (b.t_s - a.t_s)).clamp(0.0, 1.0)
         } else {
@@ -159,30 +267,47 @@ pub fn compare(sim: &Trace, log: &MeasuredLog, edge_s: f64) -> Mismatch {
         let theta =
             a.kin.theta_rad + crate::kinematics::wrap_angle(b.kin.theta_rad - a.kin.theta_rad) * w;
         let dh = crate::kinematics::wrap_angle(theta - k.theta_rad).to_degrees();
-        sums.0 += d * d;
-        sums.3 += dh * dh;
-        if (t0..=t1).contains(&t) {
-            sums.1 += dr * dr;
-            sums.2 += dv * dv;
-            rates += 1;
+        self.path_sq += d * d;
+        self.heading_sq += dh * dh;
+        if self.rates.contains(&t) {
+            self.yaw_rate_sq += dr * dr;
+            self.speed_sq += dv * dv;
+            self.rate_samples += 1;
+            if let Some(p) = self.lateral {
+                // The run's state at its sample before (not interpolated).
+                let ka = &a.kin;
+                let lat = super::horizon::lateral_velocity_mps(
+                    ka.v_mps,
+                    ka.alpha_rad,
+                    p.geometry.rear_wheel_angle_rad(ka.gamma_rad),
+                    ka.yaw_rate_radps,
+                    p.point_x_m,
+                );
+                self.lateral_sq += (lat - super::horizon::logged_lateral_mps(e)).powi(2);
+            }
         }
-        last = d;
+        self.samples += 1;
+        self.last_m = d;
     }
-    let n = log.samples.len().max(1) as f64;
-    let r = rates.max(1) as f64;
-    Mismatch {
-        rms_path_m: (sums.0 / n).sqrt(),
-        final_path_m: last,
-        rms_yaw_rate_degps: (sums.1 / r).sqrt(),
-        rms_speed_mps: (sums.2 / r).sqrt(),
-        rms_heading_deg: (sums.3 / n).sqrt(),
-        rms_lateral_velocity_mps: 0.0,
-    }
-}
 
-/// RMS of a model's error along the log (m).
-pub fn rms(errors: &[f64]) -> f64 {
-    (errors.iter().map(|e| e * e).sum::<f64>() / errors.len().max(1) as f64).sqrt()
+    /// The mismatch; its lateral velocity is the open-loop one where the
+    /// sums were made with a [`LateralPoint`], else 0.
+    pub fn finish(&self) -> Mismatch {
+        let n = self.samples.max(1) as f64;
+        let r = self.rate_samples.max(1) as f64;
+        Mismatch {
+            rms_path_m: (self.path_sq / n).sqrt(),
+            final_path_m: self.last_m,
+            rms_yaw_rate_degps: (self.yaw_rate_sq / r).sqrt(),
+            rms_speed_mps: (self.speed_sq / r).sqrt(),
+            rms_heading_deg: (self.heading_sq / n).sqrt(),
+            rms_lateral_velocity_mps: if self.lateral.is_some() {
+                (self.lateral_sq / r).sqrt()
+            } else {
+                0.0
+            },
+        }
+    }
 }
 
 /// The slip percentages fitted over the steady parts of several logs

@@ -189,7 +189,7 @@ pub fn windows(log: &MeasuredLog, horizon_s: f64, min_speed_mps: f64) -> Vec<Win
 /// Seconds of log before a horizon's start that its steering profile
 /// carries: the steering system's history (`SteeringSystem` is warmed over
 /// τ_d + 5τ before t = 0), plus one sample.
-fn history_s(base: &Scenario) -> f64 {
+pub(crate) fn history_s(base: &Scenario) -> f64 {
     let v = &base.file().vehicle;
     v.steering_delay_s + 5.0 * v.steering_lag_s + 0.1
 }
@@ -317,7 +317,7 @@ pub fn lateral_velocity_mps(
 
 /// The log's lateral velocity at its velocity point (the logged one where
 /// the spec has velocities, else the pose's at the rear axle).
-fn logged_lateral_mps(e: &crate::log::Estimated) -> f64 {
+pub(crate) fn logged_lateral_mps(e: &crate::log::Estimated) -> f64 {
     if e.logged_left_velocity_mps.is_finite() {
         e.logged_left_velocity_mps
     } else {

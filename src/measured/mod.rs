@@ -1,6 +1,6 @@
 //! Measured vehicles: logs analysed like simulated runs ([`logs`]), the
 //! simulator driven by a log's commands and compared with it ([`drive`],
-//! [`predict`]), and the scenario's free parameters fitted to logs
+//! [`predict`], streamed row by row: [`stream`]), and the scenario's free parameters fitted to logs
 //! ([`calibrate`]).
 
 pub mod calibrate;
@@ -8,6 +8,7 @@ pub(crate) mod drive;
 pub(crate) mod horizon;
 pub(crate) mod logs;
 pub mod predict;
+pub(crate) mod stream;
 
 pub use logs::{
     analyse_logs, load, prepare, Agreement, LogAnalysis, LogPlan, MeasuredLog, ReferenceEstimate,

@@ -14,16 +14,17 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use super::drive::{compare, driven, rms};
+use super::drive::{compare_with, LateralPoint};
 use super::horizon::{
-    lateral_velocity_mps, median_p95, model_position_error_m, score_physics, velocity_point_x_m,
-    window_scenario, windows, PercentageLaw, Window,
+    history_s, lateral_velocity_mps, logged_lateral_mps, median_p95, model_position_error_m,
+    score_physics, velocity_point_x_m, window_scenario, windows, PercentageLaw, SlipLaw, Window,
 };
-use super::{load, prepare, LogPlan, MeasuredLog, ReferenceEstimate};
+use super::stream::{self, open_loop};
+use super::{prepare, LogPlan, MeasuredLog, ReferenceEstimate};
 use crate::format::{csv_text, num, opt};
 use crate::kinematics::Geometry;
 use crate::log::LogSpec;
-use crate::pipeline::{simulate, simulate_batch};
+use crate::pipeline::simulate_batch;
 use crate::report::output::write_file_atomic;
 use crate::scenario::Scenario;
 use crate::trace::Trace;
@@ -216,7 +217,8 @@ fn laws(scenario: &Scenario) -> (Option<PercentageLaw>, Option<PercentageLaw>) {
     (fixed, speed)
 }
 
-/// As [`predict_plans`], with `options`.
+/// As [`predict_plans`], with `options`. Each log is streamed
+/// ([`super::stream`]): memory does not grow with its length.
 pub fn predict_plans_with(
     scenario: &Scenario,
     plans: &[LogPlan],
@@ -224,62 +226,210 @@ pub fn predict_plans_with(
     reference: ReferenceEstimate,
     options: &PredictOptions,
 ) -> Result<Vec<Prediction>> {
-    let geometry = spec.geometry();
     let (fixed, speed) = laws(scenario);
     plans
         .par_iter()
         .map(|plan| {
-            let log = load(plan, spec, reference)?;
-            let run = driven(scenario, &log, spec)?;
-            let trace = simulate(&run).map_err(|p| crate::Error::Diverged(p.error))?;
-            let m = compare(&trace, &log, spec.edge_s());
-            let samples: Vec<_> = log.samples.iter().map(|e| e.sample).collect();
-            let models = crate::analysis::analyse(
-                &geometry,
-                &samples,
-                plan.steady_after_s,
-                Some(fixed.map_or(0.0, |l| l.k_alpha)),
-                Some(fixed.map_or(0.0, |l| l.k_beta)),
-            )?;
-            let physics = physics_score(scenario, &trace, &log, spec, &options.horizons_s)?;
-            let single_track = options
-                .baseline
-                .as_ref()
-                .map(|b| {
-                    let run = driven(b, &log, spec)?;
-                    let t = simulate(&run).map_err(|p| crate::Error::Diverged(p.error))?;
-                    physics_score(b, &t, &log, spec, &options.horizons_s)
-                })
-                .transpose()?;
-            let score = |law: Option<&dyn super::horizon::SlipLaw>| {
-                model_score(&geometry, &log, spec, law, &options.horizons_s)
+            let laws = Laws {
+                percentage: fixed,
+                speed,
             };
-            let kinematic = score(None);
-            let percentage = fixed
-                .as_ref()
-                .map(|l| score(Some(l as &dyn super::horizon::SlipLaw)));
-            Ok(Prediction {
-                log: plan.name.clone(),
-                rms_path_error_m: m.rms_path_m,
-                final_path_error_m: m.final_path_m,
-                rms_yaw_rate_error_degps: m.rms_yaw_rate_degps,
-                kinematic_rms_path_error_m: rms(&models.paths.ideal.error_m),
-                percentage_rms_path_error_m: fixed
-                    .and_then(|_| models.paths.percentage.as_ref().map(|p| rms(&p.error_m))),
-                kinematic_rms_yaw_rate_error_degps: kinematic.rms_yaw_rate_error_degps,
-                percentage_rms_yaw_rate_error_degps: percentage
-                    .as_ref()
-                    .map(|p| p.rms_yaw_rate_error_degps),
-                physics,
-                kinematic,
-                percentage,
-                percentage_speed: speed
-                    .as_ref()
-                    .map(|l| score(Some(l as &dyn super::horizon::SlipLaw))),
-                single_track,
-            })
+            predict_streamed(scenario, plan, spec, reference, options, &laws)
         })
         .collect()
+}
+
+/// The scenario's percentage laws: fixed k, and the speed-linear one.
+#[derive(Debug, Clone, Copy)]
+struct Laws {
+    percentage: Option<PercentageLaw>,
+    speed: Option<PercentageLaw>,
+}
+
+/// The models' scores over a log: ideal, percentage, speed-linear.
+fn law_list(laws: &Laws) -> [Option<&dyn SlipLaw>; 3] {
+    [
+        None,
+        laws.percentage.as_ref().map(|l| l as &dyn SlipLaw),
+        laws.speed.as_ref().map(|l| l as &dyn SlipLaw),
+    ]
+}
+
+/// One log's prediction, streamed: the open-loop runs, one pass of the
+/// paper's models, one pass per horizon.
+fn predict_streamed(
+    scenario: &Scenario,
+    plan: &LogPlan,
+    spec: &LogSpec,
+    reference: ReferenceEstimate,
+    options: &PredictOptions,
+    laws: &Laws,
+) -> Result<Prediction> {
+    let geometry = spec.geometry();
+    let lateral = |s: &Scenario| LateralPoint {
+        geometry: s.vehicle().geometry,
+        point_x_m: velocity_point_x_m(spec),
+    };
+    let open = open_loop(scenario, plan, spec, reference, Some(lateral(scenario)))?;
+    let baseline = options
+        .baseline
+        .as_ref()
+        .map(|b| open_loop(b, plan, spec, reference, Some(lateral(b))))
+        .transpose()?;
+    let k = laws.percentage.unwrap_or_default();
+    let mut paths = PathSums::new(geometry, k.k_alpha, k.k_beta);
+    let list = law_list(laws);
+    let edge = spec.edge_s();
+    let mut sums: Vec<LawSums> = list
+        .iter()
+        .map(|&law| LawSums::new(&geometry, spec, law))
+        .collect();
+    let mut t0 = None;
+    let rates_end = plan.end_s - edge;
+    stream::for_each_planned(plan, spec, reference, |e| {
+        paths.push(&e.sample)?;
+        let t = e.sample.t_s;
+        let start = *t0.get_or_insert(t + edge);
+        if (start..=rates_end).contains(&t) {
+            for s in &mut sums {
+                s.add(e);
+            }
+        }
+        Ok(())
+    })?;
+    let (kinematic_path, percentage_path) = paths.finish()?;
+    let horizons = options
+        .horizons_s
+        .iter()
+        .map(|&h| horizon_errors_streamed(scenario, options.baseline.as_ref(), plan, spec, reference, h, &list))
+        .collect::<Result<Vec<_>>>()?;
+    let at = |i: usize| horizons.iter().map(|h| h[i]).collect::<Vec<_>>();
+    let physics = ModelScore {
+        rms_yaw_rate_error_degps: open.rms_yaw_rate_degps,
+        rms_lateral_velocity_error_mps: open.rms_lateral_velocity_mps,
+        horizons: at(0),
+    };
+    let single_track = baseline.map(|b| ModelScore {
+        rms_yaw_rate_error_degps: b.rms_yaw_rate_degps,
+        rms_lateral_velocity_error_mps: b.rms_lateral_velocity_mps,
+        horizons: at(1),
+    });
+    let score = |i: usize| sums[i].finish(at(2 + i));
+    let kinematic = score(0);
+    let percentage = laws.percentage.map(|_| score(1));
+    Ok(Prediction {
+        log: plan.name.clone(),
+        rms_path_error_m: open.rms_path_m,
+        final_path_error_m: open.final_path_m,
+        rms_yaw_rate_error_degps: open.rms_yaw_rate_degps,
+        kinematic_rms_path_error_m: kinematic_path,
+        percentage_rms_path_error_m: laws.percentage.map(|_| percentage_path),
+        kinematic_rms_yaw_rate_error_degps: kinematic.rms_yaw_rate_error_degps,
+        percentage_rms_yaw_rate_error_degps: percentage.as_ref().map(|p| p.rms_yaw_rate_error_degps),
+        physics,
+        kinematic,
+        percentage,
+        percentage_speed: laws.speed.map(|_| score(2)),
+        single_track,
+    })
+}
+
+/// The median and 95th percentile of each model's position errors at the
+/// ends of the horizons of `horizon_s`, streamed: [physics, baseline,
+/// then the models of `laws` in order].
+fn horizon_errors_streamed(
+    scenario: &Scenario,
+    baseline: Option<&Scenario>,
+    plan: &LogPlan,
+    spec: &LogSpec,
+    reference: ReferenceEstimate,
+    horizon_s: f64,
+    laws: &[Option<&dyn SlipLaw>; 3],
+) -> Result<Vec<Option<HorizonErrors>>> {
+    let geometry = spec.geometry();
+    let mut errors: Vec<Vec<f64>> = vec![Vec::new(); 2 + laws.len()];
+    let history = history_s(scenario).max(baseline.map_or(0.0, history_s));
+    let batch = crate::pipeline::MAX_BATCH * rayon::current_num_threads().max(1);
+    stream::for_each_window_batch(plan, spec, reference, horizon_s, history, batch, |log, ws| {
+        errors[0].extend(horizon_errors(scenario, log, spec, ws)?);
+        if let Some(b) = baseline {
+            errors[1].extend(horizon_errors(b, log, spec, ws)?);
+        }
+        for (i, &law) in laws.iter().enumerate() {
+            let e = ws
+                .iter()
+                .filter_map(|&w| model_position_error_m(&geometry, log, w, law));
+            errors[2 + i].extend(e);
+        }
+        Ok(())
+    })?;
+    Ok(errors
+        .iter_mut()
+        .map(|e| median_p95(e).map(|(median_m, p95_m)| HorizonErrors { median_m, p95_m }))
+        .collect())
+}
+
+/// The RMS path errors of ideal dead reckoning and of the percentage model
+/// with k along a log, sample by sample: `analysis::analyse`'s models
+/// with given k, without keeping their paths.
+struct PathSums {
+    geometry: Geometry,
+    tracker: Option<crate::analysis::ModelTracker>,
+    percentage: crate::analysis::PercentageModel,
+    ideal_sq: f64,
+    percentage_sq: f64,
+    samples: usize,
+    /// The first failure of the percentage model: `analyse` reports it
+    /// only if the ideal and replay models run through.
+    percentage_failed: Option<crate::analysis::AnalysisError>,
+}
+
+impl PathSums {
+    fn new(geometry: Geometry, k_alpha: f64, k_beta: f64) -> Self {
+        let k = crate::analysis::Percentages {
+            k_alpha,
+            k_beta,
+            fitted: false,
+        };
+        Self {
+            geometry,
+            tracker: None,
+            percentage: crate::analysis::PercentageModel::new(geometry, k),
+            ideal_sq: 0.0,
+            percentage_sq: 0.0,
+            samples: 0,
+            percentage_failed: None,
+        }
+    }
+
+    fn push(&mut self, s: &crate::trace::Sample) -> Result<()> {
+        let geometry = self.geometry;
+        let tracker = self
+            .tracker
+            .get_or_insert_with(|| crate::analysis::ModelTracker::new(geometry, s));
+        let points = tracker.push(s)?;
+        self.ideal_sq += points.ideal.error_m * points.ideal.error_m;
+        if self.percentage_failed.is_none() {
+            match self
+                .percentage
+                .push(&crate::analysis::PercentageInput::of(s))
+            {
+                Ok(p) => self.percentage_sq += p.error_m * p.error_m,
+                Err(e) => self.percentage_failed = Some(e),
+            }
+        }
+        self.samples += 1;
+        Ok(())
+    }
+
+    /// (ideal, percentage) RMS path errors (m).
+    fn finish(self) -> Result<(f64, f64)> {
+        if let Some(e) = self.percentage_failed {
+            return Err(e.into());
+        }
+        let n = self.samples.max(1) as f64;
+        Ok(((self.ideal_sq / n).sqrt(), (self.percentage_sq / n).sqrt()))
+    }
 }
 
 /// The log's samples away from the differentiator's edges (where its
@@ -298,15 +448,6 @@ fn inner<'a>(
         .filter(move |e| (t0..=t1).contains(&e.sample.t_s))
 }
 
-/// The log's lateral velocity at the spec's velocity point (m/s).
-fn logged_lateral(e: &crate::log::Estimated) -> f64 {
-    if e.logged_left_velocity_mps.is_finite() {
-        e.logged_left_velocity_mps
-    } else {
-        e.pose.rear_body_velocity_mps.1
-    }
-}
-
 /// The physics' scores: the open-loop run `trace`'s lateral velocity, and
 /// each horizon's restarts of `scenario` (in rapier batches).
 pub fn physics_score(
@@ -316,27 +457,11 @@ pub fn physics_score(
     spec: &LogSpec,
     horizons_s: &[f64],
 ) -> Result<ModelScore> {
-    let geometry = scenario.vehicle().geometry;
-    let px = velocity_point_x_m(spec);
-    // The open-loop run at the log's samples.
-    let s = &trace.samples;
-    let (mut sum, mut n, mut j) = (0.0, 0usize, 0usize);
-    for e in inner(log, spec) {
-        let t = e.sample.t_s;
-        while j + 2 < s.len() && s[j + 1].t_s < t {
-            j += 1;
-        }
-        let k = &s[j.min(s.len() - 1)].kin;
-        let lat = lateral_velocity_mps(
-            k.v_mps,
-            k.alpha_rad,
-            geometry.rear_wheel_angle_rad(k.gamma_rad),
-            k.yaw_rate_radps,
-            px,
-        );
-        sum += (lat - logged_lateral(e)).powi(2);
-        n += 1;
-    }
+    let lateral = LateralPoint {
+        geometry: scenario.vehicle().geometry,
+        point_x_m: velocity_point_x_m(spec),
+    };
+    let m = compare_with(trace, log, spec.edge_s(), Some(lateral));
     let horizons = horizons_s
         .iter()
         .map(|&h| {
@@ -346,9 +471,8 @@ pub fn physics_score(
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(ModelScore {
-        rms_yaw_rate_error_degps: super::drive::compare(trace, log, spec.edge_s())
-            .rms_yaw_rate_degps,
-        rms_lateral_velocity_error_mps: (sum / n.max(1) as f64).sqrt(),
+        rms_yaw_rate_error_degps: m.rms_yaw_rate_degps,
+        rms_lateral_velocity_error_mps: m.rms_lateral_velocity_mps,
         horizons,
     })
 }
@@ -406,35 +530,13 @@ pub fn model_score(
     geometry: &Geometry,
     log: &MeasuredLog,
     spec: &LogSpec,
-    law: Option<&dyn super::horizon::SlipLaw>,
+    law: Option<&dyn SlipLaw>,
     horizons_s: &[f64],
 ) -> ModelScore {
-    let px = velocity_point_x_m(spec);
-    let (mut yaw, mut lat, mut n) = (0.0, 0.0, 0usize);
+    let mut sums = LawSums::new(geometry, spec, law);
     for e in inner(log, spec) {
-        let k = &e.sample.kin;
-        let (alpha, beta) = law.map_or((0.0, 0.0), |l| l.slip_rad(k.v_mps, k.gamma_rad));
-        let u = crate::kinematics::SlipInputs {
-            v_mps: k.v_mps,
-            gamma_rad: k.gamma_rad,
-            gamma_rate_radps: k.gamma_rate_radps,
-            alpha_rad: alpha,
-            beta_rad: beta,
-        };
-        if let Ok(r) = crate::kinematics::slip_rates(geometry, &Default::default(), &u) {
-            yaw += (r.theta_radps - k.yaw_rate_radps).powi(2);
-            let v_lat = lateral_velocity_mps(
-                k.v_mps,
-                alpha,
-                geometry.rear_wheel_angle_rad(k.gamma_rad),
-                r.theta_radps,
-                px,
-            );
-            lat += (v_lat - logged_lateral(e)).powi(2);
-            n += 1;
-        }
+        sums.add(e);
     }
-    let n = n.max(1) as f64;
     let horizons = horizons_s
         .iter()
         .map(|&h| {
@@ -445,10 +547,65 @@ pub fn model_score(
             median_p95(&mut errors).map(|(median_m, p95_m)| HorizonErrors { median_m, p95_m })
         })
         .collect();
-    ModelScore {
-        rms_yaw_rate_error_degps: (yaw / n).sqrt().to_degrees(),
-        rms_lateral_velocity_error_mps: (lat / n).sqrt(),
-        horizons,
+    sums.finish(horizons)
+}
+
+/// A kinematic model's yaw-rate and lateral-velocity errors, summed one
+/// log sample at a time ([`model_score`], and the streamed prediction).
+struct LawSums<'a> {
+    geometry: &'a Geometry,
+    law: Option<&'a dyn SlipLaw>,
+    point_x_m: f64,
+    yaw_sq: f64,
+    lateral_sq: f64,
+    samples: usize,
+}
+
+impl<'a> LawSums<'a> {
+    fn new(geometry: &'a Geometry, spec: &LogSpec, law: Option<&'a dyn SlipLaw>) -> Self {
+        Self {
+            geometry,
+            law,
+            point_x_m: velocity_point_x_m(spec),
+            yaw_sq: 0.0,
+            lateral_sq: 0.0,
+            samples: 0,
+        }
+    }
+
+    fn add(&mut self, e: &crate::log::Estimated) {
+        let k = &e.sample.kin;
+        let (alpha, beta) = self
+            .law
+            .map_or((0.0, 0.0), |l| l.slip_rad(k.v_mps, k.gamma_rad));
+        let u = crate::kinematics::SlipInputs {
+            v_mps: k.v_mps,
+            gamma_rad: k.gamma_rad,
+            gamma_rate_radps: k.gamma_rate_radps,
+            alpha_rad: alpha,
+            beta_rad: beta,
+        };
+        if let Ok(r) = crate::kinematics::slip_rates(self.geometry, &Default::default(), &u) {
+            self.yaw_sq += (r.theta_radps - k.yaw_rate_radps).powi(2);
+            let v_lat = lateral_velocity_mps(
+                k.v_mps,
+                alpha,
+                self.geometry.rear_wheel_angle_rad(k.gamma_rad),
+                r.theta_radps,
+                self.point_x_m,
+            );
+            self.lateral_sq += (v_lat - logged_lateral_mps(e)).powi(2);
+            self.samples += 1;
+        }
+    }
+
+    fn finish(&self, horizons: Vec<Option<HorizonErrors>>) -> ModelScore {
+        let n = self.samples.max(1) as f64;
+        ModelScore {
+            rms_yaw_rate_error_degps: (self.yaw_sq / n).sqrt().to_degrees(),
+            rms_lateral_velocity_error_mps: (self.lateral_sq / n).sqrt(),
+            horizons,
+        }
     }
 }
 

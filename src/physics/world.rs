@@ -623,6 +623,34 @@ impl Vehicle {
         }
     }
 
+    /// Appends a point to a profiled steering command (γ, rad) and speed
+    /// target (m/s): a log streamed into a run. The points before the one
+    /// that brackets the vehicle's clock are dropped, so the profiles hold
+    /// only what the coming steps read; a run fed a point before it steps
+    /// past it reads what it would read from the whole profile. A command
+    /// that is not a profile is left as it is.
+    fn feed(&mut self, t_s: f64, gamma_rad: f64, speed_mps: f64) {
+        /// Profiles are trimmed when they reach this length (points), so
+        /// that the drain is rare and the profile stays short.
+        const TRIM_AT: usize = 64;
+        let now = self.t_s;
+        let extend = |p: &mut Vec<(f64, f64)>, value: f64| {
+            if p.len() >= TRIM_AT {
+                // Keep the last point at or before `now`: it brackets the
+                // current step (`interpolate`'s `a`).
+                let k = p.partition_point(|q| q.0 <= now).saturating_sub(1);
+                p.drain(..k);
+            }
+            p.push((t_s, value));
+        };
+        if let SteeringCommand::Profile(p) = &mut self.steering {
+            extend(p, gamma_rad);
+        }
+        if let SpeedSpec::Profile(p) = &mut self.speed {
+            extend(p, speed_mps);
+        }
+    }
+
     /// Moves the vehicle's clock on after the world has stepped.
     fn advance(&mut self) {
         self.step += 1;
@@ -705,6 +733,21 @@ impl Simulation {
     /// Current sensor readings.
     pub fn kinematics(&self) -> Kinematics {
         self.vehicle.kinematics(&self.world.bodies)
+    }
+
+    /// Time (s) of the next step.
+    pub fn t_s(&self) -> f64 {
+        self.vehicle.t_s
+    }
+
+    /// Appends a point (t s, γ rad, target speed m/s) to the profiled
+    /// steering command and speed target, dropping the points the steps
+    /// have passed: a log streamed into a run in constant memory. A step
+    /// at t reads the profiles at t and t + dt, so the caller feeds every
+    /// point up to one after t + dt before stepping; then the run is
+    /// bit-identical to one given the whole profile at the start.
+    pub fn feed(&mut self, t_s: f64, gamma_rad: f64, speed_mps: f64) {
+        self.vehicle.feed(t_s, gamma_rad, speed_mps);
     }
 
     /// Advances one step; returns the state at the start of the step with the
