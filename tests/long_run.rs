@@ -5,36 +5,12 @@
 use std::path::Path;
 use std::process::Command;
 
-/// Peak resident memory (kB) of `cosim run` on `file`, sampled from /proc
-/// every 20 ms, and the summary it wrote.
+/// Peak resident memory (kB) of `cosim run` on `file`
+/// (`common::peak_rss_kb`), and the summary it wrote.
 fn run_and_watch(file: &Path, out: &Path) -> (u64, String) {
-    let mut child = Command::new(assert_cmd::cargo::cargo_bin("cosim"))
-        .arg("run")
-        .arg(file)
-        .arg("-o")
-        .arg(out)
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let status_path = format!("/proc/{}/status", child.id());
-    let mut peak = 0;
-    loop {
-        if let Ok(text) = std::fs::read_to_string(&status_path) {
-            if let Some(kb) = text
-                .lines()
-                .find(|l| l.starts_with("VmRSS:"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|v| v.parse::<u64>().ok())
-            {
-                peak = peak.max(kb);
-            }
-        }
-        if let Some(status) = child.try_wait().unwrap() {
-            assert!(status.success(), "cosim run failed on {}", file.display());
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
+    let mut run = Command::new(assert_cmd::cargo::cargo_bin("cosim"));
+    run.arg("run").arg(file).arg("-o").arg(out);
+    let peak = crate::common::peak_rss_kb(run);
     let name = file.file_stem().unwrap().to_str().unwrap();
     (
         peak,

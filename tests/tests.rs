@@ -31,6 +31,7 @@ mod physics_steady_state;
 mod physics_symmetry_and_tyres;
 mod rank;
 mod readme_figures;
+mod streaming;
 mod sweep;
 mod transients;
 mod tyre_ground;

@@ -210,3 +210,31 @@ pub fn log_from_trace(trace_csv: &str, rate_hz: f64, sigma_m: f64, sigma_deg: f6
     }
     out
 }
+
+/// Peak resident memory (kB) of the process `command` starts, sampled from
+/// /proc every 20 ms until it exits (stdout discarded); panics if it fails.
+pub fn peak_rss_kb(mut command: std::process::Command) -> u64 {
+    let mut child = command
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let status_path = format!("/proc/{}/status", child.id());
+    let mut peak = 0;
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&status_path) {
+            if let Some(kb) = text
+                .lines()
+                .find(|l| l.starts_with("VmRSS:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|v| v.parse::<u64>().ok())
+            {
+                peak = peak.max(kb);
+            }
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            assert!(status.success(), "{command:?} failed");
+            return peak;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
