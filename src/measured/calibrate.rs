@@ -48,13 +48,12 @@ use argmin::solver::neldermead::NelderMead;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::drive::{compare, driven, pooled_percentages, Mismatch};
-use super::{load, prepare, LogPlan, MeasuredLog, ReferenceEstimate};
+use super::drive::{pooled, push_steady, Mismatch};
+use super::{prepare, LogPlan, ReferenceEstimate};
 use crate::format::{csv_text, num, opt};
 use crate::log::spec::parse_spec;
 use crate::log::LogSpec;
 use crate::observe::Observer;
-use crate::pipeline::simulate_batch;
 use crate::report::output::StagedFiles;
 use crate::scenario::locate::set_field;
 use crate::scenario::{Scenario, ScenarioError};
@@ -471,7 +470,9 @@ pub(crate) const REFUSED_COST: f64 = 1e12;
 
 struct Problem<'a> {
     calibration: &'a Calibration,
-    logs: Vec<MeasuredLog>,
+    /// The spec the logs are read by: the starting one, unless the
+    /// reference point is free (then each candidate's).
+    spec0: LogSpec,
     plans: Vec<LogPlan>,
     reference: ReferenceEstimate,
     evaluations: std::sync::atomic::AtomicU64,
@@ -479,7 +480,7 @@ struct Problem<'a> {
 }
 
 /// One log's driven run: the mismatch and the PER of the simulated run.
-type Run = (Mismatch, Option<f64>);
+use super::stream::Run;
 
 /// Per log, its [`Run`].
 type Runs = Vec<Run>;
@@ -496,75 +497,42 @@ impl Problem<'_> {
     }
 
     /// The driven runs of every log at `values`: their mismatch, and with
-    /// `with_per` the PER of each simulated run. The runs share one step
-    /// setting, so they go in rapier batches (`simulate_batch`), one batch
-    /// per worker thread.
+    /// `with_per` the PER of each simulated run. Each log streams through
+    /// its run ([`super::stream`]), the logs in parallel.
     fn runs(&self, values: &[f64], with_per: bool) -> Result<Runs> {
         self.evaluations
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let (scenario, spec) = self.calibration.apply(values)?;
-        let reloaded;
-        let logs = if self.calibration.moves_reference() {
-            reloaded = reread(&self.plans, &spec, self.reference, true)?;
-            &reloaded
+        let (plans, read, reference) = if self.calibration.moves_reference() {
+            let (plans, reference) = replan(&self.plans, &spec, self.reference, true)?;
+            (std::borrow::Cow::Owned(plans), &spec, reference)
         } else {
-            &self.logs
+            (std::borrow::Cow::Borrowed(&self.plans[..]), &self.spec0, self.reference)
         };
         if let Some(h) = self.calibration.file.horizon_s {
             // One residual set per horizon, so that the Jacobian has a row
             // per horizon and the covariance is determined by one long log.
-            let per_log = horizon_scores_of(&scenario, &spec, logs, h)?;
+            let per_log = horizon_scores_of(&scenario, &spec, read, &plans, reference, h)?;
             return Ok(per_log
                 .into_iter()
                 .flatten()
                 .map(|s| (super::horizon::mismatch(&[s]), None))
                 .collect());
         }
-        let scenarios = logs
-            .iter()
-            .map(|log| driven(&scenario, log, &spec))
-            .collect::<Result<Vec<_>>>()?;
-        let chunk = logs
+        // The runs share one step setting, so they go in rapier batches,
+        // one batch per worker thread. The PER is over the steady part
+        // only: a log that starts from standstill has slip angles of ±90°
+        // at V ≈ 0, where the replay's eq. (1) is singular.
+        let chunk = plans
             .len()
             .div_ceil(rayon::current_num_threads().max(1))
             .max(1);
-        let out: Vec<Vec<Result<Run>>> = scenarios
+        let out: Vec<Vec<Result<Run>>> = plans
             .par_chunks(chunk)
-            .zip(logs.par_chunks(chunk))
-            .map(|(runs, logs)| {
-                let refs: Vec<&Scenario> = runs.iter().collect();
-                simulate_batch(&refs)
-                    .into_iter()
-                    .zip(runs.iter().zip(logs))
-                    .map(|(trace, (run, log))| {
-                        let trace = trace.map_err(|p| Error::Diverged(p.error))?;
-                        let m = compare(&trace, log, spec.edge_s());
-                        // The PER over the steady part only: a log that
-                        // starts from standstill has slip angles of ±90°
-                        // at V ≈ 0, where the replay's eq. (1) is singular.
-                        let per = if with_per {
-                            let a = run.analysis();
-                            let steady: Vec<_> = trace
-                                .samples
-                                .iter()
-                                .filter(|x| x.t_s >= a.steady_after_s)
-                                .copied()
-                                .collect();
-                            crate::analysis::analyse(
-                                &run.vehicle().geometry,
-                                &steady,
-                                a.steady_after_s,
-                                None,
-                                None,
-                            )
-                            .ok()
-                            .and_then(|o| o.steady.per_measured)
-                        } else {
-                            None
-                        };
-                        Ok((m, per))
-                    })
-                    .collect()
+            .map(|plans| {
+                super::stream::open_loop_batch(
+                    &scenario, plans, read, &spec, reference, None, with_per,
+                )
             })
             .collect();
         out.into_iter().flatten().collect()
@@ -611,17 +579,28 @@ impl Problem<'_> {
     }
 }
 
-/// Every log's horizons of length `h` (s) scored with `scenario` read by `spec`.
+/// Every log's horizons of length `h` (s) scored with `scenario` driven
+/// through `spec`, the logs read by `read` and streamed
+/// ([`super::stream::for_each_window_batch`]).
 fn horizon_scores_of(
     scenario: &Scenario,
     spec: &LogSpec,
-    logs: &[MeasuredLog],
+    read: &LogSpec,
+    plans: &[LogPlan],
+    reference: ReferenceEstimate,
     h: f64,
 ) -> Result<Vec<Vec<super::horizon::WindowScore>>> {
-    logs.par_iter()
-        .map(|log| {
-            let ws = super::horizon::windows(log, h, spec.file.min_speed_mps);
-            super::predict::horizon_scores(scenario, log, spec, &ws)
+    let history = super::horizon::history_s(scenario);
+    let batch = crate::pipeline::MAX_BATCH * rayon::current_num_threads().max(1);
+    plans
+        .par_iter()
+        .map(|plan| {
+            let mut scores = Vec::new();
+            super::stream::for_each_window_batch(plan, read, reference, h, history, batch, |log, ws| {
+                scores.extend(super::predict::horizon_scores(scenario, log, spec, ws)?);
+                Ok(())
+            })?;
+            Ok(scores)
         })
         .collect()
 }
@@ -659,28 +638,29 @@ impl CostFunction for ByRef<'_, '_> {
     }
 }
 
-/// The planned logs read again with `spec`, each cut where its plan ends:
+/// The logs planned again with `spec`, each cut where its old plan ends:
 /// with the reference point estimated again if it is free (`moved`), else
 /// at `reference` (an `Unknown` point is estimated once, over the logs the
 /// caller chose; a new steering map does not move it).
-fn reread(
+fn replan(
     plans: &[LogPlan],
     spec: &LogSpec,
     reference: ReferenceEstimate,
     moved: bool,
-) -> Result<Vec<MeasuredLog>> {
+) -> Result<(Vec<LogPlan>, ReferenceEstimate)> {
     let paths: Vec<PathBuf> = plans.iter().map(|p| p.path.clone()).collect();
     let (fresh, estimated) = prepare(&paths, spec)?;
     let reference = if moved { estimated } else { reference };
-    fresh
-        .into_par_iter()
+    let plans = fresh
+        .into_iter()
         .zip(plans)
         .map(|(mut p, old)| {
             p.end_s = p.end_s.min(old.end_s);
             p.steady_after_s = p.steady_after_s.min(old.steady_after_s);
-            load(&p, spec, reference)
+            p
         })
-        .collect()
+        .collect();
+    Ok((plans, reference))
 }
 
 /// Calibrates on the logs at `paths`, telling `observer` each Nelder–Mead
@@ -729,13 +709,9 @@ pub fn calibrate_plans(
 ) -> Result<Calibrated> {
     let start = c.start();
     let (_, spec0) = c.apply(&start)?;
-    let logs = plans
-        .par_iter()
-        .map(|p| load(p, &spec0, reference))
-        .collect::<Result<Vec<_>>>()?;
     let problem = Problem {
         calibration: c,
-        logs,
+        spec0: spec0.clone(),
         plans: plans.to_vec(),
         reference,
         evaluations: 0.into(),
@@ -844,52 +820,48 @@ pub fn calibrate_plans(
             .collect()
     });
     let (_, spec) = c.apply(&values)?;
-    let logs = if c.reads_logs() {
-        reread(plans, &spec, reference, c.moves_reference())?
+    let (plans, read, reference_now) = if c.reads_logs() {
+        let (p, r) = replan(plans, &spec, reference, c.moves_reference())?;
+        (p, &spec, r)
     } else {
-        problem.logs.clone()
+        (plans.to_vec(), &spec0, reference)
     };
     // Per log, its mismatch: over horizons, all of its horizons together.
     let runs = match c.file.horizon_s {
         Some(h) => {
             let (scenario, _) = c.apply(&values)?;
-            horizon_scores_of(&scenario, &spec, &logs, h)?
+            horizon_scores_of(&scenario, &spec, read, &plans, reference_now, h)?
                 .iter()
                 .map(|s| (super::horizon::mismatch(s), None))
                 .collect()
         }
         None => runs,
     };
-    let k = pooled_percentages(&logs);
-    let speed_linear_k = super::horizon::PercentageLaw::fit(
-        logs.iter().flat_map(|l| {
-            l.samples
-                .iter()
-                .filter(|e| e.sample.t_s >= l.plan.steady_after_s)
-                .map(|e| {
-                    let k = &e.sample.kin;
-                    (k.v_mps, k.gamma_rad, k.alpha_rad, k.beta_rad)
-                })
-        }),
-        true,
-    );
-    let fits = logs
-        .iter()
-        .zip(&runs)
-        .map(|(l, (mm, per_sim))| {
-            let samples: Vec<_> = l.samples.iter().map(|e| e.sample).collect();
-            let per = crate::analysis::analyse(
-                &spec.geometry(),
-                &samples,
-                l.plan.steady_after_s,
-                None,
-                None,
-            )
-            .ok()
-            .and_then(|a| a.steady.per_measured);
-            (l.plan.name.clone(), *mm, per, *per_sim)
-        })
-        .collect();
+    // The logs' own percentages and PERs: one streamed pass over each, in
+    // order (the pooled sums add up log after log).
+    let mut fit = super::horizon::PercentageFit::default();
+    let mut fits = Vec::with_capacity(plans.len());
+    for (plan, (mm, per_sim)) in plans.iter().zip(&runs) {
+        let mut analyser = Some(crate::analysis::Analyser::new(
+            spec.geometry(),
+            plan.steady_after_s,
+            None,
+            None,
+        ));
+        super::stream::for_each_planned(plan, read, reference_now, |e| {
+            push_steady(&mut fit, plan, e);
+            if let Some(a) = &mut analyser {
+                if a.push(&e.sample, false).is_err() {
+                    analyser = None;
+                }
+            }
+            Ok(())
+        })?;
+        let per = analyser.and_then(|a| a.percentages().finish().0.steady.per_measured);
+        fits.push((plan.name.clone(), *mm, per, *per_sim));
+    }
+    let k = pooled(&fit);
+    let speed_linear_k = fit.finish(true);
     let (mut scenario_text, spec_text) = c.texts(&values)?;
     if let Some((ka, kb)) = k {
         scenario_text = set_field(&scenario_text, "analysis.k_alpha", &format!("{ka:?}"))

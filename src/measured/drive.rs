@@ -313,18 +313,26 @@ impl MismatchSums {
 /// The slip percentages fitted over the steady parts of several logs
 /// together, k = Σ slip·γ / Σ γ²; `None` without steering.
 pub fn pooled_percentages(logs: &[MeasuredLog]) -> Option<(f64, f64)> {
-    let (mut ag, mut bg, mut gg) = (0.0, 0.0, 0.0);
+    let mut fit = super::horizon::PercentageFit::default();
     for l in logs {
-        for e in l
-            .samples
-            .iter()
-            .filter(|e| e.sample.t_s >= l.plan.steady_after_s)
-        {
-            let k = &e.sample.kin;
-            ag += k.alpha_rad * k.gamma_rad;
-            bg += k.beta_rad * k.gamma_rad;
-            gg += k.gamma_rad * k.gamma_rad;
+        for e in &l.samples {
+            push_steady(&mut fit, &l.plan, e);
         }
     }
-    (gg > 1e-12).then(|| (ag / gg, bg / gg))
+    pooled(&fit)
+}
+
+/// Adds sample `e` of the log of `plan` to `fit` if it is in the log's
+/// steady part.
+pub fn push_steady(fit: &mut super::horizon::PercentageFit, plan: &LogPlan, e: &Estimated) {
+    if e.sample.t_s >= plan.steady_after_s {
+        let k = &e.sample.kin;
+        fit.push(k.v_mps, k.gamma_rad, k.alpha_rad, k.beta_rad);
+    }
+}
+
+/// The pooled percentages (k_α, k_β) of a fit's sums (the speed-independent
+/// law).
+pub fn pooled(fit: &super::horizon::PercentageFit) -> Option<(f64, f64)> {
+    fit.finish(false).map(|l| (l.k_alpha, l.k_beta))
 }

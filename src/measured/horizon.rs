@@ -119,27 +119,61 @@ impl PercentageLaw {
         samples: impl Iterator<Item = (f64, f64, f64, f64)>,
         speed_linear: bool,
     ) -> Option<Self> {
-        // Normal equations of the regressors (γ, Vγ).
-        let (mut gg, mut gv, mut vv) = (0.0, 0.0, 0.0);
-        let (mut ag, mut av, mut bg, mut bv) = (0.0, 0.0, 0.0, 0.0);
+        let mut sums = PercentageFit::default();
         for (v, g, a, b) in samples {
-            let (x0, x1) = (g, v.abs() * g);
-            gg += x0 * x0;
-            gv += x0 * x1;
-            vv += x1 * x1;
-            ag += a * x0;
-            av += a * x1;
-            bg += b * x0;
-            bv += b * x1;
+            sums.push(v, g, a, b);
         }
+        sums.finish(speed_linear)
+    }
+}
+
+/// The normal equations of [`PercentageLaw::fit`], summed one sample at
+/// a time (so that logs can stream through the fit).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PercentageFit {
+    gg: f64,
+    gv: f64,
+    vv: f64,
+    ag: f64,
+    av: f64,
+    bg: f64,
+    bv: f64,
+}
+
+impl PercentageFit {
+    /// Adds a sample: speed V (m/s), γ, α, β (rad).
+    pub fn push(&mut self, v: f64, g: f64, a: f64, b: f64) {
+        // The regressors (γ, Vγ).
+        let (x0, x1) = (g, v.abs() * g);
+        self.gg += x0 * x0;
+        self.gv += x0 * x1;
+        self.vv += x1 * x1;
+        self.ag += a * x0;
+        self.av += a * x1;
+        self.bg += b * x0;
+        self.bv += b * x1;
+    }
+
+    /// The fitted law (speed-linear with `speed_linear`); `None` without
+    /// steering.
+    pub fn finish(&self, speed_linear: bool) -> Option<PercentageLaw> {
+        let Self {
+            gg,
+            gv,
+            vv,
+            ag,
+            av,
+            bg,
+            bv,
+        } = *self;
         if gg <= 1e-12 {
             return None;
         }
         if !speed_linear {
-            return Some(Self {
+            return Some(PercentageLaw {
                 k_alpha: ag / gg,
                 k_beta: bg / gg,
-                ..Self::default()
+                ..PercentageLaw::default()
             });
         }
         let det = gg * vv - gv * gv;
@@ -149,7 +183,7 @@ impl PercentageLaw {
         let solve = |r0: f64, r1: f64| ((vv * r0 - gv * r1) / det, (gg * r1 - gv * r0) / det);
         let (a0, a1) = solve(ag, av);
         let (b0, b1) = solve(bg, bv);
-        Some(Self {
+        Some(PercentageLaw {
             k_alpha: a0,
             k_beta: b0,
             k_alpha_per_mps: a1,

@@ -29,7 +29,7 @@ use super::drive::{driven_head, out_of_range, Commands, LateralPoint, Mismatch, 
 use super::horizon::Window;
 use super::{LogPlan, MeasuredLog, ReferenceEstimate};
 use crate::log::{for_each_sample, Estimated, LogSpec};
-use crate::physics::world::Simulation;
+use crate::physics::world::Batch;
 use crate::scenario::Scenario;
 use crate::trace::Sample;
 use crate::{Error, Result};
@@ -70,62 +70,168 @@ pub(crate) fn for_each_planned(
     Ok(last_t)
 }
 
-/// A driven run stepping behind its log: every log sample is fed to the
-/// run before the run steps past it.
-struct Driving {
-    sim: Simulation,
+/// Samples handed from a log's reader thread at a time: few enough to
+/// keep the channel small (3 × 256 × 0.6 kB), enough to make its cost
+/// negligible.
+const CHUNK: usize = 256;
+
+/// A log's samples pulled in order, read by [`for_each_planned`] on a
+/// thread of its own (so that many logs can feed one rapier batch).
+struct Pull {
+    rx: std::sync::mpsc::Receiver<Vec<Estimated>>,
+    buffer: std::vec::IntoIter<Estimated>,
+}
+
+impl Pull {
+    /// Starts reading `plan`'s log on a thread of `scope`; the thread's
+    /// result is its read's.
+    fn spawn<'scope, 'env>(
+        scope: &'scope std::thread::Scope<'scope, 'env>,
+        plan: &'env LogPlan,
+        read: &'env LogSpec,
+        reference: ReferenceEstimate,
+    ) -> (Self, std::thread::ScopedJoinHandle<'scope, Result<f64>>) {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Estimated>>(2);
+        let reader = scope.spawn(move || {
+            let mut chunk = Vec::with_capacity(CHUNK);
+            let last = for_each_planned(plan, read, reference, |e| {
+                chunk.push(*e);
+                if chunk.len() == CHUNK {
+                    // A closed channel: the run has stopped, so stop too.
+                    tx.send(std::mem::replace(&mut chunk, Vec::with_capacity(CHUNK)))
+                        .map_err(|_| Error::Cancelled)?;
+                }
+                Ok(())
+            })?;
+            if !chunk.is_empty() {
+                tx.send(chunk).map_err(|_| Error::Cancelled)?;
+            }
+            Ok(last)
+        });
+        let pull = Self {
+            rx,
+            buffer: Vec::new().into_iter(),
+        };
+        (pull, reader)
+    }
+
+    fn next(&mut self) -> Option<Estimated> {
+        loop {
+            if let Some(e) = self.buffer.next() {
+                return Some(e);
+            }
+            self.buffer = self.rx.recv().ok()?.into_iter();
+        }
+    }
+}
+
+/// One log's driven run in a batch, stepping behind its log: every log
+/// sample is fed to the run before the run steps past it.
+struct Slot {
+    pull: Pull,
+    command: Commands,
     steps: u64,
     stride: u64,
-    dt_s: f64,
-    i: u64,
+    /// Time of the last sample fed (s); +∞ once the log has ended.
+    fed_s: f64,
     /// Log samples waiting for the run sample at or after them.
     pending: VecDeque<Estimated>,
     /// The run's last two samples (`before`, `last`).
     before: Option<Sample>,
     last: Option<Sample>,
     sums: MismatchSums,
+    per: Option<SteadyPer>,
+    outcome: Option<Result<Run>>,
 }
 
-impl Driving {
-    /// Steps the run while its next step (and the speed target's look-ahead
-    /// of one step) stays before `until_s`, or to its end.
-    fn step_until(&mut self, until_s: f64) -> Result<()> {
-        while self.i <= self.steps && self.sim.t_s() + self.dt_s < until_s {
-            self.step()?;
-        }
-        Ok(())
-    }
+/// What an open-loop run of a log gives: its mismatch with the log, and
+/// the PER of the simulated run's steady part where it was asked for.
+pub type Run = (Mismatch, Option<f64>);
 
-    fn step(&mut self) -> Result<()> {
-        let record = self.i.is_multiple_of(self.stride) || self.i == self.steps;
-        let sample = self.sim.step_recording(record).map_err(Error::Diverged)?;
-        self.i += 1;
-        if let Some(b) = sample {
-            if let Some(a) = self.last {
-                // `compare`'s bracket: the first run sample at or after
-                // the log sample, and the one before it.
-                while let Some(e) = self.pending.front().filter(|e| e.sample.t_s <= b.t_s) {
-                    self.sums.add(e, &a, &b);
-                    self.pending.pop_front();
+impl Slot {
+    /// Pulls log samples into the run's profiles until the one after
+    /// `until_s` (the step's look-ahead) is in, or the log ends.
+    fn feed(&mut self, batch: &mut Batch, slot: usize, until_s: f64) {
+        while self.fed_s <= until_s {
+            match self.pull.next() {
+                Some(e) => {
+                    let (t, gamma_deg) = self.command.steering_point_deg(&e);
+                    batch.feed(slot, t, gamma_deg.to_radians(), self.command.speed_point(&e).1);
+                    self.fed_s = t;
+                    self.pending.push_back(e);
                 }
+                None => self.fed_s = f64::INFINITY,
             }
-            self.before = self.last;
-            self.last = Some(b);
         }
-        Ok(())
     }
 
-    /// Runs to the end and scores the samples after the run's last.
-    fn finish(mut self) -> Result<Mismatch> {
-        self.step_until(f64::INFINITY)?;
+    /// A run sample: scores the log samples up to it (`compare`'s bracket:
+    /// the first run sample at or after the log sample, and the one before).
+    fn take(&mut self, b: Sample) {
+        if let Some(p) = &mut self.per {
+            p.push(&b);
+        }
+        if let Some(a) = self.last {
+            while let Some(e) = self.pending.front().filter(|e| e.sample.t_s <= b.t_s) {
+                self.sums.add(e, &a, &b);
+                self.pending.pop_front();
+            }
+        }
+        self.before = self.last;
+        self.last = Some(b);
+    }
+
+    /// The run has ended: scores the log samples after its last sample.
+    fn finish(&mut self) -> Result<Run> {
         let Some(b) = self.last else {
             return Err(Error::BadInput("a driven run with no sample".into()));
         };
         let a = self.before.unwrap_or(b);
-        for e in &self.pending {
-            self.sums.add(e, &a, &b);
+        while let Some(e) = self.pending.pop_front().or_else(|| self.pull.next()) {
+            self.sums.add(&e, &a, &b);
         }
-        Ok(self.sums.finish())
+        Ok((self.sums.finish(), self.per.take().and_then(SteadyPer::finish)))
+    }
+}
+
+/// The PER of a simulated run over its steady part, from its samples as
+/// they are made: `analysis::analyse`'s steady statistics, which need only
+/// its first pass; `None` where the paper's models are singular on it.
+pub struct SteadyPer {
+    analyser: Option<crate::analysis::Analyser>,
+    steady_after_s: f64,
+}
+
+impl SteadyPer {
+    /// The PER of a run of `geometry` from `steady_after_s` (s) on.
+    pub fn new(geometry: crate::kinematics::Geometry, steady_after_s: f64) -> Self {
+        Self {
+            analyser: Some(crate::analysis::Analyser::new(
+                geometry,
+                steady_after_s,
+                None,
+                None,
+            )),
+            steady_after_s,
+        }
+    }
+
+    /// Sample `s` of the run (those before the steady part are skipped).
+    pub fn push(&mut self, s: &Sample) {
+        if s.t_s < self.steady_after_s {
+            return;
+        }
+        if let Some(a) = &mut self.analyser {
+            if a.push(s, false).is_err() {
+                self.analyser = None;
+            }
+        }
+    }
+
+    /// The PER, 1 − R_measured / R_ideal.
+    pub fn finish(self) -> Option<f64> {
+        let (analysis, _) = self.analyser?.percentages().finish();
+        analysis.steady.per_measured
     }
 }
 
@@ -140,67 +246,159 @@ pub fn open_loop(
     reference: ReferenceEstimate,
     lateral: Option<LateralPoint>,
 ) -> Result<Mismatch> {
-    let command = Commands::new(base, spec);
-    let edge = spec.edge_s();
-    let mut driving: Option<Driving> = None;
-    // A driven scenario refused for its length is the log's last row's fault.
-    let mut refused: Option<crate::scenario::Violation> = None;
-    let mut first_line = 1;
-    let mut last_line = 1;
-    for_each_planned(plan, spec, reference, |e| {
-        last_line = e.line;
-        if refused.is_some() {
-            return Ok(());
+    let runs = open_loop_batch(base, std::slice::from_ref(plan), spec, spec, reference, lateral, false);
+    let (m, _) = runs.into_iter().next().expect("one run per plan")?;
+    Ok(m)
+}
+
+/// As [`open_loop`] for several logs in one rapier batch (their runs share
+/// the base scenario's step settings), each log read by `read` on a thread
+/// of its own and its run driven through `drive`'s steering map (the two
+/// differ in a calibration that frees the map but reads its logs once);
+/// with `with_per` also each simulated run's PER over its steady part.
+/// One result per plan, in order.
+#[allow(clippy::too_many_arguments)]
+pub fn open_loop_batch(
+    base: &Scenario,
+    plans: &[LogPlan],
+    read: &LogSpec,
+    drive: &LogSpec,
+    reference: ReferenceEstimate,
+    lateral: Option<LateralPoint>,
+    with_per: bool,
+) -> Vec<Result<Run>> {
+    let command = Commands::new(base, drive);
+    let edge = drive.edge_s();
+    let settings = crate::pipeline::settings(base);
+    let geometry = base.vehicle().geometry;
+    std::thread::scope(|scope| {
+        let mut batch = Batch::new(settings);
+        let mut slots: Vec<Slot> = Vec::with_capacity(plans.len());
+        let mut readers = Vec::with_capacity(plans.len());
+        for plan in plans {
+            let (mut pull, reader) = Pull::spawn(scope, plan, read, reference);
+            readers.push(reader);
+            let started = start(base, plan, &mut pull, command);
+            // A refused log keeps its slot with the base's vehicle, removed
+            // at once, so that slots and plans stay aligned.
+            let setup = match &started {
+                Ok(st) => crate::pipeline::vehicle_setup(&st.scenario),
+                Err(_) => crate::pipeline::vehicle_setup(base),
+            };
+            let index = batch.add(setup);
+            let mut slot = Slot {
+                pull,
+                command,
+                steps: 0,
+                stride: 1,
+                fed_s: f64::INFINITY,
+                pending: VecDeque::new(),
+                before: None,
+                last: None,
+                sums: MismatchSums::new(0.0..=0.0, lateral),
+                per: None,
+                outcome: None,
+            };
+            match started {
+                Ok(st) => {
+                    let t0 = st.first.sample.t_s;
+                    slot.steps = st.scenario.steps();
+                    slot.stride = st.scenario.output_stride();
+                    slot.fed_s = t0;
+                    slot.pending.push_back(st.first);
+                    slot.sums = MismatchSums::new((t0 + edge)..=(plan.end_s - edge), lateral);
+                    let steady_after = st.scenario.analysis().steady_after_s;
+                    slot.per = with_per.then(|| SteadyPer::new(geometry, steady_after));
+                }
+                Err(e) => {
+                    batch.remove(index);
+                    slot.outcome = Some(Err(e));
+                }
+            }
+            slots.push(slot);
         }
-        let t = e.sample.t_s;
-        let d = match &mut driving {
-            Some(d) => {
-                let (_, gamma_deg) = command.steering_point_deg(e);
-                d.sim.feed(t, gamma_deg.to_radians(), command.speed_point(e).1);
-                d
+        let plan: Vec<(u64, u64)> = slots.iter().map(|s| (s.steps, s.stride)).collect();
+        let dt = settings.dt_s;
+        let mut finished = Vec::new();
+        let mut i = 0u64;
+        while batch.active() > 0 {
+            for (k, s) in slots.iter_mut().enumerate() {
+                if let Some(t) = batch.t_s(k) {
+                    s.feed(&mut batch, k, t + dt);
+                }
             }
-            None => {
-                first_line = e.line;
-                let head = driven_head(
-                    base,
-                    plan,
-                    e,
-                    plan.end_s,
-                    vec![command.steering_point_deg(e)],
-                    vec![command.speed_point(e)],
-                );
-                let s = match head {
-                    Ok(s) => s,
-                    Err(v) if v.path.starts_with("start.") => {
-                        return Err(out_of_range(plan, e.line, None, v))
+            // The step at i = steps is taken only to read the final state.
+            let record = |k: usize| i.is_multiple_of(plan[k].1) || i == plan[k].0;
+            batch.step(record, |k, r| match r {
+                Ok(sample) => {
+                    if let Some(x) = sample {
+                        slots[k].take(x);
                     }
-                    Err(v) => {
-                        refused = Some(v);
-                        return Ok(());
+                    if i == plan[k].0 {
+                        finished.push(k);
                     }
-                };
-                let rates = (t + edge)..=(plan.end_s - edge);
-                driving.insert(Driving {
-                    sim: crate::pipeline::build(&s),
-                    steps: s.steps(),
-                    stride: s.output_stride(),
-                    dt_s: s.dt_s(),
-                    i: 0,
-                    pending: VecDeque::new(),
-                    before: None,
-                    last: None,
-                    sums: MismatchSums::new(rates, lateral),
-                })
+                }
+                Err(d) => slots[k].outcome = Some(Err(Error::Diverged(d))),
+            });
+            for k in finished.drain(..) {
+                slots[k].outcome = Some(slots[k].finish());
+                batch.remove(k);
             }
-        };
-        d.pending.push_back(*e);
-        d.step_until(t)
-    })?;
-    if let Some(v) = refused {
-        return Err(out_of_range(plan, first_line, Some(last_line), v));
+            i += 1;
+        }
+        // Dropping the slots closes their channels, so that a reader still
+        // sending (its run diverged) stops; a reader's own failure is the
+        // log's fault and comes first.
+        let outcomes: Vec<Option<Result<Run>>> = slots.into_iter().map(|s| s.outcome).collect();
+        outcomes
+            .into_iter()
+            .zip(readers)
+            .map(|(outcome, reader)| {
+                let read = reader.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+                match (read, outcome) {
+                    (Err(e), _) if !matches!(e, Error::Cancelled) => Err(e),
+                    (_, Some(o)) => o,
+                    (_, None) => Err(Error::BadInput("a driven run that never ended".into())),
+                }
+            })
+            .collect()
+    })
+}
+
+/// A log's driven run, ready to step: its scenario and its first sample.
+struct Started {
+    scenario: Scenario,
+    first: Estimated,
+}
+
+/// The driven run of `plan`'s log from its first sample (pulled from
+/// `pull`), the rest of the log to be fed as it streams. A run refused for
+/// the log's first pose is refused at its first row, one refused for its
+/// length at its last.
+fn start(base: &Scenario, plan: &LogPlan, pull: &mut Pull, command: Commands) -> Result<Started> {
+    let first = pull
+        .next()
+        .ok_or_else(|| Error::BadInput(format!("{}: no samples", plan.name)))?;
+    let head = driven_head(
+        base,
+        plan,
+        &first,
+        plan.end_s,
+        vec![command.steering_point_deg(&first)],
+        vec![command.speed_point(&first)],
+    );
+    match head {
+        Ok(scenario) => Ok(Started { scenario, first }),
+        Err(v) => {
+            let mut last = first.line;
+            if !v.path.starts_with("start.") {
+                while let Some(e) = pull.next() {
+                    last = e.line;
+                }
+            }
+            Err(out_of_range(plan, first.line, Some(last), v))
+        }
     }
-    let d = driving.ok_or_else(|| Error::BadInput(format!("{}: no samples", plan.name)))?;
-    d.finish()
 }
 
 /// Finds a log's horizons as its samples arrive, by the rule of

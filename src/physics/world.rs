@@ -806,6 +806,18 @@ impl Batch {
         }
     }
 
+    /// Time (s) of vehicle `slot`'s next step; `None` once it is removed.
+    pub fn t_s(&self, slot: usize) -> Option<f64> {
+        self.vehicles.get(slot)?.as_ref().map(|v| v.t_s)
+    }
+
+    /// [`Simulation::feed`] for vehicle `slot` (nothing once it is removed).
+    pub fn feed(&mut self, slot: usize, t_s: f64, gamma_rad: f64, speed_mps: f64) {
+        if let Some(v) = self.vehicles.get_mut(slot).and_then(Option::as_mut) {
+            v.feed(t_s, gamma_rad, speed_mps);
+        }
+    }
+
     /// Vehicles still in the world.
     pub fn active(&self) -> usize {
         self.vehicles.iter().filter(|v| v.is_some()).count()
