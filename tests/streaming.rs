@@ -1,57 +1,32 @@
-//! `cosim predict` streams its logs: peak memory does not grow with a
-//! log's length (`measured::stream`).
+//! `cosim predict` and `cosim calibrate` stream their logs: peak memory
+//! does not grow with a log's length (`measured::stream`).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use crate::common;
+use common::circle_log::{write_circle_log, SPEC};
 
-/// The columns of [`write_circle_log`], for the Hunter SE's wheelbase.
-const SPEC: &str = r#"LogSpec(
-    header: true,
-    time: (column: Name("t_s"), format: Seconds),
-    x: Name("x_m"),
-    y: Name("y_m"),
-    yaw: (column: Name("yaw_rad"), unit: Rad),
-    steering: (column: Name("steer_rad"), unit: Rad),
-    vehicle: (geometry: Ackermann(wheelbase_m: 0.55)),
-    reference: Offset(x_m: 0.0, y_m: 0.0),
-    differentiator: LocalPolynomial(window_s: 0.5, order: 3),
-    steady: (whole_log: true),
-)
-"#;
-
-/// A log of `rows` rows at 25 Hz of the rear-axle midpoint on a circle of
-/// R = 3 m at 1 m/s (yaw wrapped to ±π, the steering command the ideal
-/// Ackermann angle atan(L/R)), written row by row.
-fn write_circle_log(path: &Path, rows: usize) {
-    let (r, v, l) = (3.0_f64, 1.0_f64, 0.55_f64);
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
-    writeln!(out, "t_s,x_m,y_m,yaw_rad,steer_rad").unwrap();
-    let steer = (l / r).atan();
-    for i in 0..rows {
-        let t = i as f64 / 25.0;
-        let phi = v * t / r;
-        let yaw = cosim::kinematics::wrap_angle(phi);
-        writeln!(
-            out,
-            "{t:.2},{:.6},{:.6},{yaw:.6},{steer:.6}",
-            r * phi.sin(),
-            r * (1.0 - phi.cos())
-        )
-        .unwrap();
-    }
+/// The Hunter SE's committed vehicle.
+fn vehicle() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/logs/hunter_se_vehicle.ron")
 }
 
-/// `cosim predict` of the Hunter SE on a `rows`-row circle log with 3 s
-/// horizons: its peak memory (kB).
-fn predict_peak_kb(dir: &Path, rows: usize) -> u64 {
+/// Writes a `rows`-row circle log at `rate_hz` and the spec into `dir`;
+/// returns both.
+fn circle(dir: &Path, rows: usize, rate_hz: f64) -> (PathBuf, PathBuf) {
     let log: PathBuf = dir.join(format!("circle_{rows}.csv"));
-    write_circle_log(&log, rows);
+    write_circle_log(&log, rows, rate_hz);
     let spec = dir.join("spec.ron");
     std::fs::write(&spec, SPEC).unwrap();
-    let vehicle = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/logs/hunter_se_vehicle.ron");
+    (log, spec)
+}
+
+/// `cosim predict` of the Hunter SE on a `rows`-row circle log at 25 Hz
+/// with 3 s horizons: its peak memory (kB).
+fn predict_peak_kb(dir: &Path, rows: usize) -> u64 {
+    let (log, spec) = circle(dir, rows, 25.0);
+    let vehicle = vehicle();
     let mut predict = Command::new(assert_cmd::cargo::cargo_bin("cosim"));
     predict
         .arg("predict")
@@ -79,6 +54,50 @@ fn predict_memory_is_flat_in_the_log_length() {
     let short = predict_peak_kb(dir.path(), 10_000);
     let long = predict_peak_kb(dir.path(), 1_000_000);
     eprintln!("peak RSS of cosim predict: {short} kB (10⁴ rows), {long} kB (10⁶ rows)");
+    assert!(long < 100 * 1024, "10⁶ rows took {long} kB");
+    assert!(
+        long < short + 8 * 1024,
+        "memory grows with the log: {short} kB for 10⁴ rows, {long} kB for 10⁶"
+    );
+}
+
+/// `cosim calibrate` of the Hunter SE's steering gain on a `rows`-row
+/// circle log at 100 Hz (a quarter of the simulated time of 25 Hz: each of
+/// the calibration's evaluations is a whole open-loop run), one Nelder–Mead
+/// iteration: its peak memory (kB).
+fn calibrate_peak_kb(dir: &Path, rows: usize) -> u64 {
+    let (log, spec) = circle(dir, rows, 100.0);
+    let file = dir.join("calibrate.ron");
+    let text = format!(
+        "Calibration(scenario: {:?}, free: [(field: \"log.steering.gain\", min: 0.8, max: 1.2, start: 1.0)], max_evaluations: 1)",
+        vehicle().display().to_string()
+    );
+    std::fs::write(&file, text).unwrap();
+    let mut calibrate = Command::new(assert_cmd::cargo::cargo_bin("cosim"));
+    calibrate
+        .arg("calibrate")
+        .arg(&file)
+        .arg("--logs")
+        .arg(&log)
+        .arg("--spec")
+        .arg(&spec)
+        .arg("-q")
+        .arg("-o")
+        .arg(dir.join(format!("calibrated_{rows}")));
+    common::peak_rss_kb(calibrate)
+}
+
+/// As [`predict_memory_is_flat_in_the_log_length`] for `cosim calibrate`:
+/// a 10⁶-row log in under 100 MB, within 8 MB of a 10⁴-row log's peak.
+/// In memory the calibration held the log (600 B a row) and each
+/// evaluation's trace (0.28 kB a row at 100 Hz): 0.9 GB.
+#[test]
+#[ignore = "a 10⁶-row log calibrated: minutes in release on 2 cores"]
+fn calibrate_memory_is_flat_in_the_log_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let short = calibrate_peak_kb(dir.path(), 10_000);
+    let long = calibrate_peak_kb(dir.path(), 1_000_000);
+    eprintln!("peak RSS of cosim calibrate: {short} kB (10⁴ rows), {long} kB (10⁶ rows)");
     assert!(long < 100 * 1024, "10⁶ rows took {long} kB");
     assert!(
         long < short + 8 * 1024,

@@ -49,6 +49,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::drive::{pooled, push_steady, Mismatch};
+use super::stream::Run;
 use super::{prepare, LogPlan, ReferenceEstimate};
 use crate::format::{csv_text, num, opt};
 use crate::log::spec::parse_spec;
@@ -479,9 +480,6 @@ struct Problem<'a> {
     refused: std::sync::atomic::AtomicU64,
 }
 
-/// One log's driven run: the mismatch and the PER of the simulated run.
-use super::stream::Run;
-
 /// Per log, its [`Run`].
 type Runs = Vec<Run>;
 
@@ -507,7 +505,11 @@ impl Problem<'_> {
             let (plans, reference) = replan(&self.plans, &spec, self.reference, true)?;
             (std::borrow::Cow::Owned(plans), &spec, reference)
         } else {
-            (std::borrow::Cow::Borrowed(&self.plans[..]), &self.spec0, self.reference)
+            (
+                std::borrow::Cow::Borrowed(&self.plans[..]),
+                &self.spec0,
+                self.reference,
+            )
         };
         if let Some(h) = self.calibration.file.horizon_s {
             // One residual set per horizon, so that the Jacobian has a row
@@ -596,10 +598,18 @@ fn horizon_scores_of(
         .par_iter()
         .map(|plan| {
             let mut scores = Vec::new();
-            super::stream::for_each_window_batch(plan, read, reference, h, history, batch, |log, ws| {
-                scores.extend(super::predict::horizon_scores(scenario, log, spec, ws)?);
-                Ok(())
-            })?;
+            super::stream::for_each_window_batch(
+                plan,
+                read,
+                reference,
+                h,
+                history,
+                batch,
+                |log, ws| {
+                    scores.extend(super::predict::horizon_scores(scenario, log, spec, ws)?);
+                    Ok(())
+                },
+            )?;
             Ok(scores)
         })
         .collect()

@@ -38,8 +38,15 @@ pub fn driven(base: &Scenario, log: &MeasuredLog, spec: &LogSpec) -> Result<Scen
     let command = Commands::new(base, spec);
     let steering = log.samples.iter().map(|e| command.steering_point_deg(e));
     let speed = log.samples.iter().map(|e| command.speed_point(e));
-    driven_head(base, &log.plan, first, end, steering.collect(), speed.collect())
-        .map_err(|v| out_of_range(&log.plan, first.line, log.samples.last().map(|e| e.line), v))
+    driven_head(
+        base,
+        &log.plan,
+        first,
+        end,
+        steering.collect(),
+        speed.collect(),
+    )
+    .map_err(|v| out_of_range(&log.plan, first.line, log.samples.last().map(|e| e.line), v))
 }
 
 /// The log's commands as a driven run's profiles read them: the steering

@@ -117,15 +117,10 @@ fn at_spec_field(spec: &LogSpec, field: &str, message: String) -> Error {
     })
 }
 
-/// A log's samples in memory, up to the end of its command stretch.
-///
-/// Memory bound (`cosim predict`, `cosim calibrate`; `cosim log` streams
-/// instead): 600 bytes per row (`size_of::<Estimated>()`), plus in a driven
-/// run the steering and speed profiles (32 bytes per row) and the simulated
-/// trace (552 bytes per 0.02 s sample). A Hunter SE circle (2 500 rows,
-/// 90 s) takes 1.5 + 0.08 + 2.5 MB; a 10⁶-row log at 30 Hz (9.3 h) about
-/// 0.6 + 0.03 + 0.9 GB. Calibration holds every log at once and one
-/// driven run per log while an evaluation lasts.
+/// A log's samples in memory, up to the end of its command stretch: for
+/// the validation studies that cut and resample their logs. 600 bytes per
+/// row (`size_of::<Estimated>()`); `cosim log`, `predict` and `calibrate`
+/// stream instead (`super::stream`).
 #[derive(Debug, Clone)]
 pub struct MeasuredLog {
     /// The plan it was read by.

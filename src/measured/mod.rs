@@ -1,7 +1,7 @@
 //! Measured vehicles: logs analysed like simulated runs ([`logs`]), the
 //! simulator driven by a log's commands and compared with it ([`drive`],
-//! [`predict`], streamed row by row: [`stream`]), and the scenario's free parameters fitted to logs
-//! ([`calibrate`]).
+//! [`predict`]), and the scenario's free parameters fitted to logs
+//! ([`calibrate`]); the last two stream their logs row by row ([`stream`]).
 
 pub mod calibrate;
 pub(crate) mod drive;

@@ -301,7 +301,17 @@ fn predict_streamed(
     let horizons = options
         .horizons_s
         .iter()
-        .map(|&h| horizon_errors_streamed(scenario, options.baseline.as_ref(), plan, spec, reference, h, &list))
+        .map(|&h| {
+            horizon_errors_streamed(
+                scenario,
+                options.baseline.as_ref(),
+                plan,
+                spec,
+                reference,
+                h,
+                &list,
+            )
+        })
         .collect::<Result<Vec<_>>>()?;
     let at = |i: usize| horizons.iter().map(|h| h[i]).collect::<Vec<_>>();
     let physics = ModelScore {
@@ -325,7 +335,9 @@ fn predict_streamed(
         kinematic_rms_path_error_m: kinematic_path,
         percentage_rms_path_error_m: laws.percentage.map(|_| percentage_path),
         kinematic_rms_yaw_rate_error_degps: kinematic.rms_yaw_rate_error_degps,
-        percentage_rms_yaw_rate_error_degps: percentage.as_ref().map(|p| p.rms_yaw_rate_error_degps),
+        percentage_rms_yaw_rate_error_degps: percentage
+            .as_ref()
+            .map(|p| p.rms_yaw_rate_error_degps),
         physics,
         kinematic,
         percentage,
@@ -350,19 +362,27 @@ fn horizon_errors_streamed(
     let mut errors: Vec<Vec<f64>> = vec![Vec::new(); 2 + laws.len()];
     let history = history_s(scenario).max(baseline.map_or(0.0, history_s));
     let batch = crate::pipeline::MAX_BATCH * rayon::current_num_threads().max(1);
-    stream::for_each_window_batch(plan, spec, reference, horizon_s, history, batch, |log, ws| {
-        errors[0].extend(horizon_errors(scenario, log, spec, ws)?);
-        if let Some(b) = baseline {
-            errors[1].extend(horizon_errors(b, log, spec, ws)?);
-        }
-        for (i, &law) in laws.iter().enumerate() {
-            let e = ws
-                .iter()
-                .filter_map(|&w| model_position_error_m(&geometry, log, w, law));
-            errors[2 + i].extend(e);
-        }
-        Ok(())
-    })?;
+    stream::for_each_window_batch(
+        plan,
+        spec,
+        reference,
+        horizon_s,
+        history,
+        batch,
+        |log, ws| {
+            errors[0].extend(horizon_errors(scenario, log, spec, ws)?);
+            if let Some(b) = baseline {
+                errors[1].extend(horizon_errors(b, log, spec, ws)?);
+            }
+            for (i, &law) in laws.iter().enumerate() {
+                let e = ws
+                    .iter()
+                    .filter_map(|&w| model_position_error_m(&geometry, log, w, law));
+                errors[2 + i].extend(e);
+            }
+            Ok(())
+        },
+    )?;
     Ok(errors
         .iter_mut()
         .map(|e| median_p95(e).map(|(median_m, p95_m)| HorizonErrors { median_m, p95_m }))

@@ -4,13 +4,15 @@
 //! the kinematic models, once per horizon — and nothing of it is kept but
 //! a window of rows.
 //!
-//! * **Open loop** ([`open_loop`]): the driven run is built from the log's
-//!   first sample, and every later sample is fed to its profiles
-//!   (`Simulation::feed`) before the run steps past it; the run's output
-//!   samples meet the log's in [`MismatchSums`], which needs only the two
-//!   run samples around each log sample. The run reads exactly what it
-//!   would read from the whole profile, so its numbers are those of
-//!   `drive::driven` + `drive::compare` in memory, bit for bit.
+//! * **Open loop** ([`open_loop_batch`]): each log's driven run is built
+//!   from the log's first sample, and every later sample is fed to its
+//!   profiles (`Batch::feed`) before the run steps past it; the run's
+//!   output samples meet the log's in [`MismatchSums`], which needs only
+//!   the two run samples around each log sample. The run reads exactly
+//!   what it would read from the whole profile, so its numbers are those of
+//!   `drive::driven` + `drive::compare` in memory, bit for bit. Several
+//!   logs share a rapier batch, each read on a thread of its own and
+//!   handed over in chunks of [`CHUNK`] rows through a channel of two.
 //! * **Horizons** ([`for_each_window_batch`]): the windows are found as
 //!   the rows arrive ([`WindowFinder`], the rule of `horizon::windows`),
 //!   and each batch of them is handed on with the rows it needs (its span
@@ -156,7 +158,12 @@ impl Slot {
             match self.pull.next() {
                 Some(e) => {
                     let (t, gamma_deg) = self.command.steering_point_deg(&e);
-                    batch.feed(slot, t, gamma_deg.to_radians(), self.command.speed_point(&e).1);
+                    batch.feed(
+                        slot,
+                        t,
+                        gamma_deg.to_radians(),
+                        self.command.speed_point(&e).1,
+                    );
                     self.fed_s = t;
                     self.pending.push_back(e);
                 }
@@ -190,7 +197,10 @@ impl Slot {
         while let Some(e) = self.pending.pop_front().or_else(|| self.pull.next()) {
             self.sums.add(&e, &a, &b);
         }
-        Ok((self.sums.finish(), self.per.take().and_then(SteadyPer::finish)))
+        Ok((
+            self.sums.finish(),
+            self.per.take().and_then(SteadyPer::finish),
+        ))
     }
 }
 
@@ -246,7 +256,15 @@ pub fn open_loop(
     reference: ReferenceEstimate,
     lateral: Option<LateralPoint>,
 ) -> Result<Mismatch> {
-    let runs = open_loop_batch(base, std::slice::from_ref(plan), spec, spec, reference, lateral, false);
+    let runs = open_loop_batch(
+        base,
+        std::slice::from_ref(plan),
+        spec,
+        spec,
+        reference,
+        lateral,
+        false,
+    );
     let (m, _) = runs.into_iter().next().expect("one run per plan")?;
     Ok(m)
 }
@@ -354,7 +372,9 @@ pub fn open_loop_batch(
             .into_iter()
             .zip(readers)
             .map(|(outcome, reader)| {
-                let read = reader.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+                let read = reader
+                    .join()
+                    .unwrap_or_else(|p| std::panic::resume_unwind(p));
                 match (read, outcome) {
                     (Err(e), _) if !matches!(e, Error::Cancelled) => Err(e),
                     (_, Some(o)) => o,
@@ -507,7 +527,10 @@ pub fn for_each_window_batch(
             if ready.is_empty() {
                 // Drop the rows before the next window's history.
                 let (_, t_next) = finder.current_start().expect("a window just closed");
-                while rows.front().is_some_and(|r| r.sample.t_s < t_next - history_s) {
+                while rows
+                    .front()
+                    .is_some_and(|r| r.sample.t_s < t_next - history_s)
+                {
                     rows.pop_front();
                     offset += 1;
                 }

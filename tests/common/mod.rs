@@ -1,6 +1,7 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 
+pub mod circle_log;
 pub mod mutate;
 pub mod steady_state;
 
@@ -214,10 +215,7 @@ pub fn log_from_trace(trace_csv: &str, rate_hz: f64, sigma_m: f64, sigma_deg: f6
 /// Peak resident memory (kB) of the process `command` starts, sampled from
 /// /proc every 20 ms until it exits (stdout discarded); panics if it fails.
 pub fn peak_rss_kb(mut command: std::process::Command) -> u64 {
-    let mut child = command
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = command.stdout(std::process::Stdio::null()).spawn().unwrap();
     let status_path = format!("/proc/{}/status", child.id());
     let mut peak = 0;
     loop {
