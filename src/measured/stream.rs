@@ -1,0 +1,542 @@
+//! Logs streamed through the simulator and the models, so that `predict`
+//! and `calibrate` need memory flat in a log's length: the log is read row
+//! by row (`log::for_each_sample`) — once for the open-loop run, once for
+//! the kinematic models, once per horizon — and nothing of it is kept but
+//! a window of rows.
+//!
+//! * **Open loop** ([`open_loop_batch`]): each log's driven run is built
+//!   from the log's first sample, and every later sample is fed to its
+//!   profiles (`Batch::feed`) before the run steps past it; the run's
+//!   output samples meet the log's in [`MismatchSums`], which needs only
+//!   the two run samples around each log sample. The run reads exactly
+//!   what it would read from the whole profile, so its numbers are those of
+//!   `drive::driven` + `drive::compare` in memory, bit for bit. Several
+//!   logs share a rapier batch, each read on a thread of its own and
+//!   handed over in chunks of [`CHUNK`] rows through a channel of two.
+//! * **Horizons** ([`for_each_window_batch`]): the windows are found as
+//!   the rows arrive ([`WindowFinder`], the rule of `horizon::windows`),
+//!   and each batch of them is handed on with the rows it needs (its span
+//!   and the steering history before it) as a small log of its own; the
+//!   rows before the next window's history are dropped.
+//! * **Models** ([`ModelSums`]): the paper's models along the log, sample
+//!   by sample.
+//!
+//! What is kept per log grows only with the number of horizons (one
+//! position error, 8 bytes, per window for the median and 95th
+//! percentile).
+
+use std::collections::VecDeque;
+
+use super::drive::{driven_head, out_of_range, Commands, LateralPoint, Mismatch, MismatchSums};
+use super::horizon::Window;
+use super::{LogPlan, MeasuredLog, ReferenceEstimate};
+use crate::log::{for_each_sample, Estimated, LogSpec};
+use crate::physics::world::Batch;
+use crate::scenario::Scenario;
+use crate::trace::Sample;
+use crate::{Error, Result};
+
+/// Reads `plan`'s log with the pose at `reference`, handing on each
+/// sample of the analysed part (t ≤ `plan.end_s`) until `each` fails;
+/// returns the time of the last sample handed on.
+pub(crate) fn for_each_planned(
+    plan: &LogPlan,
+    spec: &LogSpec,
+    reference: ReferenceEstimate,
+    mut each: impl FnMut(&Estimated) -> Result<()>,
+) -> Result<f64> {
+    let mut failed: Option<Error> = None;
+    let mut last_t = f64::NAN;
+    for_each_sample(&plan.path, spec, (reference.x_m, reference.y_m), |e| {
+        if failed.is_some() || e.sample.t_s > plan.end_s {
+            return;
+        }
+        last_t = e.sample.t_s;
+        if let Err(err) = each(e) {
+            failed = Some(err);
+        }
+    })?;
+    if let Some(err) = failed {
+        return Err(err);
+    }
+    // The plan's end is the time of its last row (its first pass read it):
+    // anything else means the file changed between the passes.
+    if last_t != plan.end_s {
+        return Err(crate::log::LogError::new(
+            &plan.path,
+            0,
+            "the log changed while it was read: its rows differ from its first pass".into(),
+        )
+        .into());
+    }
+    Ok(last_t)
+}
+
+/// Samples handed from a log's reader thread at a time: few enough to
+/// keep the channel small (3 × 256 × 0.6 kB), enough to make its cost
+/// negligible.
+const CHUNK: usize = 256;
+
+/// A log's samples pulled in order, read by [`for_each_planned`] on a
+/// thread of its own (so that many logs can feed one rapier batch).
+struct Pull {
+    rx: std::sync::mpsc::Receiver<Vec<Estimated>>,
+    buffer: std::vec::IntoIter<Estimated>,
+}
+
+impl Pull {
+    /// Starts reading `plan`'s log on a thread of `scope`; the thread's
+    /// result is its read's.
+    fn spawn<'scope, 'env>(
+        scope: &'scope std::thread::Scope<'scope, 'env>,
+        plan: &'env LogPlan,
+        read: &'env LogSpec,
+        reference: ReferenceEstimate,
+    ) -> (Self, std::thread::ScopedJoinHandle<'scope, Result<f64>>) {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Estimated>>(2);
+        let reader = scope.spawn(move || {
+            let mut chunk = Vec::with_capacity(CHUNK);
+            let last = for_each_planned(plan, read, reference, |e| {
+                chunk.push(*e);
+                if chunk.len() == CHUNK {
+                    // A closed channel: the run has stopped, so stop too.
+                    tx.send(std::mem::replace(&mut chunk, Vec::with_capacity(CHUNK)))
+                        .map_err(|_| Error::Cancelled)?;
+                }
+                Ok(())
+            })?;
+            if !chunk.is_empty() {
+                tx.send(chunk).map_err(|_| Error::Cancelled)?;
+            }
+            Ok(last)
+        });
+        let pull = Self {
+            rx,
+            buffer: Vec::new().into_iter(),
+        };
+        (pull, reader)
+    }
+
+    fn next(&mut self) -> Option<Estimated> {
+        loop {
+            if let Some(e) = self.buffer.next() {
+                return Some(e);
+            }
+            self.buffer = self.rx.recv().ok()?.into_iter();
+        }
+    }
+}
+
+/// One log's driven run in a batch, stepping behind its log: every log
+/// sample is fed to the run before the run steps past it.
+struct Slot {
+    pull: Pull,
+    command: Commands,
+    steps: u64,
+    stride: u64,
+    /// Time of the last sample fed (s); +∞ once the log has ended.
+    fed_s: f64,
+    /// Log samples waiting for the run sample at or after them.
+    pending: VecDeque<Estimated>,
+    /// The run's last two samples (`before`, `last`).
+    before: Option<Sample>,
+    last: Option<Sample>,
+    sums: MismatchSums,
+    per: Option<SteadyPer>,
+    outcome: Option<Result<Run>>,
+}
+
+/// What an open-loop run of a log gives: its mismatch with the log, and
+/// the PER of the simulated run's steady part where it was asked for.
+pub type Run = (Mismatch, Option<f64>);
+
+impl Slot {
+    /// Pulls log samples into the run's profiles until the one after
+    /// `until_s` (the step's look-ahead) is in, or the log ends.
+    fn feed(&mut self, batch: &mut Batch, slot: usize, until_s: f64) {
+        while self.fed_s <= until_s {
+            match self.pull.next() {
+                Some(e) => {
+                    let (t, gamma_deg) = self.command.steering_point_deg(&e);
+                    batch.feed(
+                        slot,
+                        t,
+                        gamma_deg.to_radians(),
+                        self.command.speed_point(&e).1,
+                    );
+                    self.fed_s = t;
+                    self.pending.push_back(e);
+                }
+                None => self.fed_s = f64::INFINITY,
+            }
+        }
+    }
+
+    /// A run sample: scores the log samples up to it (`compare`'s bracket:
+    /// the first run sample at or after the log sample, and the one before).
+    fn take(&mut self, b: Sample) {
+        if let Some(p) = &mut self.per {
+            p.push(&b);
+        }
+        if let Some(a) = self.last {
+            while let Some(e) = self.pending.front().filter(|e| e.sample.t_s <= b.t_s) {
+                self.sums.add(e, &a, &b);
+                self.pending.pop_front();
+            }
+        }
+        self.before = self.last;
+        self.last = Some(b);
+    }
+
+    /// The run has ended: scores the log samples after its last sample.
+    fn finish(&mut self) -> Result<Run> {
+        let Some(b) = self.last else {
+            return Err(Error::BadInput("a driven run with no sample".into()));
+        };
+        let a = self.before.unwrap_or(b);
+        while let Some(e) = self.pending.pop_front().or_else(|| self.pull.next()) {
+            self.sums.add(&e, &a, &b);
+        }
+        Ok((
+            self.sums.finish(),
+            self.per.take().and_then(SteadyPer::finish),
+        ))
+    }
+}
+
+/// The PER of a simulated run over its steady part, from its samples as
+/// they are made: `analysis::analyse`'s steady statistics, which need only
+/// its first pass; `None` where the paper's models are singular on it.
+pub struct SteadyPer {
+    analyser: Option<crate::analysis::Analyser>,
+    steady_after_s: f64,
+}
+
+impl SteadyPer {
+    /// The PER of a run of `geometry` from `steady_after_s` (s) on.
+    pub fn new(geometry: crate::kinematics::Geometry, steady_after_s: f64) -> Self {
+        Self {
+            analyser: Some(crate::analysis::Analyser::new(
+                geometry,
+                steady_after_s,
+                None,
+                None,
+            )),
+            steady_after_s,
+        }
+    }
+
+    /// Sample `s` of the run (those before the steady part are skipped).
+    pub fn push(&mut self, s: &Sample) {
+        if s.t_s < self.steady_after_s {
+            return;
+        }
+        if let Some(a) = &mut self.analyser {
+            if a.push(s, false).is_err() {
+                self.analyser = None;
+            }
+        }
+    }
+
+    /// The PER, 1 − R_measured / R_ideal.
+    pub fn finish(self) -> Option<f64> {
+        let (analysis, _) = self.analyser?.percentages().finish();
+        analysis.steady.per_measured
+    }
+}
+
+/// `base` driven by `plan`'s log as it streams, and compared with it
+/// (`drive::compare`, and the open-loop lateral velocity at `lateral`'s
+/// point where given): the numbers of `compare(simulate(driven(..)))`,
+/// in memory flat in the log's length.
+pub fn open_loop(
+    base: &Scenario,
+    plan: &LogPlan,
+    spec: &LogSpec,
+    reference: ReferenceEstimate,
+    lateral: Option<LateralPoint>,
+) -> Result<Mismatch> {
+    let runs = open_loop_batch(
+        base,
+        std::slice::from_ref(plan),
+        spec,
+        spec,
+        reference,
+        lateral,
+        false,
+    );
+    let (m, _) = runs.into_iter().next().expect("one run per plan")?;
+    Ok(m)
+}
+
+/// As [`open_loop`] for several logs in one rapier batch (their runs share
+/// the base scenario's step settings), each log read by `read` on a thread
+/// of its own and its run driven through `drive`'s steering map (the two
+/// differ in a calibration that frees the map but reads its logs once);
+/// with `with_per` also each simulated run's PER over its steady part.
+/// One result per plan, in order.
+#[allow(clippy::too_many_arguments)]
+pub fn open_loop_batch(
+    base: &Scenario,
+    plans: &[LogPlan],
+    read: &LogSpec,
+    drive: &LogSpec,
+    reference: ReferenceEstimate,
+    lateral: Option<LateralPoint>,
+    with_per: bool,
+) -> Vec<Result<Run>> {
+    let command = Commands::new(base, drive);
+    let edge = drive.edge_s();
+    let settings = crate::pipeline::settings(base);
+    let geometry = base.vehicle().geometry;
+    std::thread::scope(|scope| {
+        let mut batch = Batch::new(settings);
+        let mut slots: Vec<Slot> = Vec::with_capacity(plans.len());
+        let mut readers = Vec::with_capacity(plans.len());
+        for plan in plans {
+            let (mut pull, reader) = Pull::spawn(scope, plan, read, reference);
+            readers.push(reader);
+            let started = start(base, plan, &mut pull, command);
+            // A refused log keeps its slot with the base's vehicle, removed
+            // at once, so that slots and plans stay aligned.
+            let setup = match &started {
+                Ok(st) => crate::pipeline::vehicle_setup(&st.scenario),
+                Err(_) => crate::pipeline::vehicle_setup(base),
+            };
+            let index = batch.add(setup);
+            let mut slot = Slot {
+                pull,
+                command,
+                steps: 0,
+                stride: 1,
+                fed_s: f64::INFINITY,
+                pending: VecDeque::new(),
+                before: None,
+                last: None,
+                sums: MismatchSums::new(0.0..=0.0, lateral),
+                per: None,
+                outcome: None,
+            };
+            match started {
+                Ok(st) => {
+                    let t0 = st.first.sample.t_s;
+                    slot.steps = st.scenario.steps();
+                    slot.stride = st.scenario.output_stride();
+                    slot.fed_s = t0;
+                    slot.pending.push_back(st.first);
+                    slot.sums = MismatchSums::new((t0 + edge)..=(plan.end_s - edge), lateral);
+                    let steady_after = st.scenario.analysis().steady_after_s;
+                    slot.per = with_per.then(|| SteadyPer::new(geometry, steady_after));
+                }
+                Err(e) => {
+                    batch.remove(index);
+                    slot.outcome = Some(Err(e));
+                }
+            }
+            slots.push(slot);
+        }
+        let plan: Vec<(u64, u64)> = slots.iter().map(|s| (s.steps, s.stride)).collect();
+        let dt = settings.dt_s;
+        let mut finished = Vec::new();
+        let mut i = 0u64;
+        while batch.active() > 0 {
+            for (k, s) in slots.iter_mut().enumerate() {
+                if let Some(t) = batch.t_s(k) {
+                    s.feed(&mut batch, k, t + dt);
+                }
+            }
+            // The step at i = steps is taken only to read the final state.
+            let record = |k: usize| i.is_multiple_of(plan[k].1) || i == plan[k].0;
+            batch.step(record, |k, r| match r {
+                Ok(sample) => {
+                    if let Some(x) = sample {
+                        slots[k].take(x);
+                    }
+                    if i == plan[k].0 {
+                        finished.push(k);
+                    }
+                }
+                Err(d) => slots[k].outcome = Some(Err(Error::Diverged(d))),
+            });
+            for k in finished.drain(..) {
+                slots[k].outcome = Some(slots[k].finish());
+                batch.remove(k);
+            }
+            i += 1;
+        }
+        // Dropping the slots closes their channels, so that a reader still
+        // sending (its run diverged) stops; a reader's own failure is the
+        // log's fault and comes first.
+        let outcomes: Vec<Option<Result<Run>>> = slots.into_iter().map(|s| s.outcome).collect();
+        outcomes
+            .into_iter()
+            .zip(readers)
+            .map(|(outcome, reader)| {
+                let read = reader
+                    .join()
+                    .unwrap_or_else(|p| std::panic::resume_unwind(p));
+                match (read, outcome) {
+                    (Err(e), _) if !matches!(e, Error::Cancelled) => Err(e),
+                    (_, Some(o)) => o,
+                    (_, None) => Err(Error::BadInput("a driven run that never ended".into())),
+                }
+            })
+            .collect()
+    })
+}
+
+/// A log's driven run, ready to step: its scenario and its first sample.
+struct Started {
+    scenario: Scenario,
+    first: Estimated,
+}
+
+/// The driven run of `plan`'s log from its first sample (pulled from
+/// `pull`), the rest of the log to be fed as it streams. A run refused for
+/// the log's first pose is refused at its first row, one refused for its
+/// length at its last.
+fn start(base: &Scenario, plan: &LogPlan, pull: &mut Pull, command: Commands) -> Result<Started> {
+    let first = pull
+        .next()
+        .ok_or_else(|| Error::BadInput(format!("{}: no samples", plan.name)))?;
+    let head = driven_head(
+        base,
+        plan,
+        &first,
+        plan.end_s,
+        vec![command.steering_point_deg(&first)],
+        vec![command.speed_point(&first)],
+    );
+    match head {
+        Ok(scenario) => Ok(Started { scenario, first }),
+        Err(v) => {
+            let mut last = first.line;
+            if !v.path.starts_with("start.") {
+                while let Some(e) = pull.next() {
+                    last = e.line;
+                }
+            }
+            Err(out_of_range(plan, first.line, Some(last), v))
+        }
+    }
+}
+
+/// Finds a log's horizons as its samples arrive, by the rule of
+/// `horizon::windows`: consecutive, each ending at the first sample at
+/// least H after its start, kept where its start is faster than the speed
+/// floor.
+#[derive(Debug, Clone)]
+pub struct WindowFinder {
+    horizon_s: f64,
+    min_speed_mps: f64,
+    /// Index, time and speed of the current window's start.
+    start: Option<(usize, f64, f64)>,
+}
+
+impl WindowFinder {
+    /// Windows of `horizon_s` (s) starting faster than `min_speed_mps`.
+    pub fn new(horizon_s: f64, min_speed_mps: f64) -> Self {
+        Self {
+            horizon_s,
+            min_speed_mps,
+            start: None,
+        }
+    }
+
+    /// Sample `index` (the next in order) at `t_s` with speed `v_mps`:
+    /// the window it closes, if any, and whether that window is kept.
+    pub fn push(&mut self, index: usize, t_s: f64, v_mps: f64) -> Option<(Window, bool)> {
+        let Some((start, t0, v0)) = self.start else {
+            self.start = Some((index, t_s, v_mps));
+            return None;
+        };
+        if t_s < t0 + self.horizon_s - 1e-9 {
+            return None;
+        }
+        self.start = Some((index, t_s, v_mps));
+        let w = Window { start, end: index };
+        Some((w, v0.abs() > self.min_speed_mps))
+    }
+
+    /// Start (index, time) of the window being collected.
+    pub fn current_start(&self) -> Option<(usize, f64)> {
+        self.start.map(|(i, t, _)| (i, t))
+    }
+}
+
+/// Rows kept beyond a batch's before it is handed on early: a long
+/// standstill (whose windows are not kept) cannot grow the buffer.
+const MAX_BUFFERED_ROWS: usize = 1 << 16;
+
+/// Streams `plan`'s log and hands on its horizons of `horizon_s` in
+/// batches: `each` gets a log holding the rows of the batch's windows and
+/// the `history_s` before the first (the steering history a restarted run
+/// carries), and the windows as indices into it. Each batch is at most
+/// `batch` windows; the batches are handed on in order.
+#[allow(clippy::too_many_arguments)]
+pub fn for_each_window_batch(
+    plan: &LogPlan,
+    spec: &LogSpec,
+    reference: ReferenceEstimate,
+    horizon_s: f64,
+    history_s: f64,
+    batch: usize,
+    mut each: impl FnMut(&MeasuredLog, &[Window]) -> Result<()>,
+) -> Result<()> {
+    let mut finder = WindowFinder::new(horizon_s, spec.file.min_speed_mps);
+    let mut rows: VecDeque<Estimated> = VecDeque::new();
+    // Index of rows[0] in the log.
+    let mut offset = 0usize;
+    let mut index = 0usize;
+    let mut ready: Vec<Window> = Vec::new();
+    let mut flush = |rows: &mut VecDeque<Estimated>, offset: usize, ready: &mut Vec<Window>| {
+        if ready.is_empty() {
+            return Ok(());
+        }
+        let first = ready[0].start;
+        let last = ready[ready.len() - 1].end;
+        // From the first row the first window's history needs (the rows
+        // before it are dropped as they fall out of every history).
+        let samples: Vec<Estimated> = rows.range(..=last - offset).copied().collect();
+        debug_assert!(first >= offset);
+        let chunk = MeasuredLog {
+            plan: plan.clone(),
+            samples,
+        };
+        let ws: Vec<Window> = ready
+            .iter()
+            .map(|w| Window {
+                start: w.start - offset,
+                end: w.end - offset,
+            })
+            .collect();
+        ready.clear();
+        each(&chunk, &ws)
+    };
+    for_each_planned(plan, spec, reference, |e| {
+        rows.push_back(*e);
+        let closed = finder.push(index, e.sample.t_s, e.sample.kin.v_mps);
+        index += 1;
+        if let Some((w, kept)) = closed {
+            if kept {
+                ready.push(w);
+            }
+            if ready.len() >= batch || rows.len() > MAX_BUFFERED_ROWS {
+                flush(&mut rows, offset, &mut ready)?;
+            }
+            if ready.is_empty() {
+                // Drop the rows before the next window's history.
+                let (_, t_next) = finder.current_start().expect("a window just closed");
+                while rows
+                    .front()
+                    .is_some_and(|r| r.sample.t_s < t_next - history_s)
+                {
+                    rows.pop_front();
+                    offset += 1;
+                }
+            }
+        }
+        Ok(())
+    })?;
+    flush(&mut rows, offset, &mut ready)
+}
