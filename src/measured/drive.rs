@@ -195,11 +195,12 @@ pub fn compare_with(
     lateral: Option<LateralPoint>,
 ) -> Mismatch {
     let s = &sim.samples;
-    let (t0, t1) = match (log.samples.first(), log.samples.last()) {
-        (Some(a), Some(b)) => (a.sample.t_s + edge_s, b.sample.t_s - edge_s),
-        _ => (0.0, 0.0),
+    let (first, last) = match (log.samples.first(), log.samples.last()) {
+        (Some(a), Some(b)) => (a.sample.t_s, b.sample.t_s),
+        _ => (-edge_s, edge_s),
     };
-    let mut sums = MismatchSums::new(t0..=t1, lateral);
+    let mut sums = MismatchSums::new(first, edge_s, lateral);
+    sums.end(last);
     let mut j = 0;
     for e in &log.samples {
         let t = e.sample.t_s;
@@ -225,10 +226,22 @@ pub struct LateralPoint {
 /// The sums of [`compare`], fed one log sample at a time with the two
 /// trace samples around it (`a` the last before, `b` the first at or
 /// after it), so that a run and its log can be compared as they stream.
+///
+/// The yaw rate, speed and lateral velocity are scored at the samples at
+/// least `edge_s` inside both ends of the log. A streamed log's end is
+/// known only when it comes, so a sample's rate terms wait in a queue until
+/// a sample `edge_s` later has been seen ([`Self::seen`]) or the log's end
+/// is set ([`Self::end`]); they are summed in log order either way.
 #[derive(Debug, Clone)]
 pub struct MismatchSums {
-    rates: std::ops::RangeInclusive<f64>,
+    rates_from_s: f64,
+    edge_s: f64,
+    /// The log samples' rate terms scored so far end here (s).
+    rates_until_s: f64,
+    ended: bool,
     lateral: Option<LateralPoint>,
+    /// (t, Δω², ΔV², Δv_lat²) of samples not yet known to be inside.
+    waiting: std::collections::VecDeque<(f64, f64, f64, f64)>,
     path_sq: f64,
     yaw_rate_sq: f64,
     speed_sq: f64,
@@ -240,12 +253,16 @@ pub struct MismatchSums {
 }
 
 impl MismatchSums {
-    /// Empty sums; the yaw rate, speed and lateral velocity are scored at
-    /// the log samples within `rates` (s).
-    pub fn new(rates: std::ops::RangeInclusive<f64>, lateral: Option<LateralPoint>) -> Self {
+    /// Empty sums for a log whose first sample is at `first_s`; the rates
+    /// are scored `edge_s` inside its ends.
+    pub fn new(first_s: f64, edge_s: f64, lateral: Option<LateralPoint>) -> Self {
         Self {
-            rates,
+            rates_from_s: first_s + edge_s,
+            edge_s,
+            rates_until_s: f64::NEG_INFINITY,
+            ended: false,
             lateral,
+            waiting: std::collections::VecDeque::new(),
             path_sq: 0.0,
             yaw_rate_sq: 0.0,
             speed_sq: 0.0,
@@ -254,6 +271,37 @@ impl MismatchSums {
             samples: 0,
             rate_samples: 0,
             last_m: 0.0,
+        }
+    }
+
+    /// The log has a sample at `t_s`: every sample `edge_s` before it is
+    /// inside the log's end.
+    pub fn seen(&mut self, t_s: f64) {
+        if !self.ended {
+            self.rates_until_s = self.rates_until_s.max(t_s - self.edge_s);
+            self.release();
+        }
+    }
+
+    /// The log's last sample is at `last_s`.
+    pub fn end(&mut self, last_s: f64) {
+        self.rates_until_s = last_s - self.edge_s;
+        self.ended = true;
+        self.release();
+        self.waiting.clear();
+    }
+
+    /// Sums the waiting rate terms now known to be inside.
+    fn release(&mut self) {
+        while let Some(&(t, dr2, dv2, lat2)) = self.waiting.front() {
+            if t > self.rates_until_s {
+                break;
+            }
+            self.yaw_rate_sq += dr2;
+            self.speed_sq += dv2;
+            self.lateral_sq += lat2;
+            self.rate_samples += 1;
+            self.waiting.pop_front();
         }
     }
 
@@ -276,12 +324,9 @@ impl MismatchSums {
         let dh = crate::kinematics::wrap_angle(theta - k.theta_rad).to_degrees();
         self.path_sq += d * d;
         self.heading_sq += dh * dh;
-        if self.rates.contains(&t) {
-            self.yaw_rate_sq += dr * dr;
-            self.speed_sq += dv * dv;
-            self.rate_samples += 1;
-            if let Some(p) = self.lateral {
-                // The run's state at its sample before (not interpolated).
+        if t >= self.rates_from_s && !(self.ended && t > self.rates_until_s) {
+            // The run's state at its sample before (not interpolated).
+            let lat2 = self.lateral.map_or(0.0, |p| {
                 let ka = &a.kin;
                 let lat = super::horizon::lateral_velocity_mps(
                     ka.v_mps,
@@ -290,15 +335,18 @@ impl MismatchSums {
                     ka.yaw_rate_radps,
                     p.point_x_m,
                 );
-                self.lateral_sq += (lat - super::horizon::logged_lateral_mps(e)).powi(2);
-            }
+                (lat - super::horizon::logged_lateral_mps(e)).powi(2)
+            });
+            self.waiting.push_back((t, dr * dr, dv * dv, lat2));
+            self.release();
         }
         self.samples += 1;
         self.last_m = d;
     }
 
-    /// The mismatch; its lateral velocity is the open-loop one where the
-    /// sums were made with a [`LateralPoint`], else 0.
+    /// The mismatch (after [`Self::end`]); its lateral velocity is the
+    /// open-loop one where the sums were made with a [`LateralPoint`],
+    /// else 0.
     pub fn finish(&self) -> Mismatch {
         let n = self.samples.max(1) as f64;
         let r = self.rate_samples.max(1) as f64;

@@ -284,19 +284,32 @@ fn predict_streamed(
         .iter()
         .map(|&law| LawSums::new(&geometry, spec, law))
         .collect();
-    let mut t0 = None;
-    let rates_end = plan.end_s - edge;
-    stream::for_each_planned(plan, spec, reference, |e| {
-        paths.push(&e.sample)?;
-        let t = e.sample.t_s;
-        let start = *t0.get_or_insert(t + edge);
-        if (start..=rates_end).contains(&t) {
+    // The models' rates are scored `edge` inside both ends of the log
+    // (`inner`); a sample waits until one `edge` later shows it is inside.
+    let mut first_s = None;
+    let mut waiting: std::collections::VecDeque<crate::log::Estimated> = Default::default();
+    let mut add = |e: &crate::log::Estimated, from_s: f64| {
+        if e.sample.t_s >= from_s {
             for s in &mut sums {
                 s.add(e);
             }
         }
+    };
+    let last_s = stream::for_each_planned(plan, spec, reference, |e| {
+        paths.push(&e.sample)?;
+        let t = e.sample.t_s;
+        let from_s = *first_s.get_or_insert(t) + edge;
+        waiting.push_back(*e);
+        while let Some(w) = waiting.front().filter(|w| w.sample.t_s <= t - edge) {
+            add(w, from_s);
+            waiting.pop_front();
+        }
         Ok(())
     })?;
+    let from_s = first_s.unwrap_or(0.0) + edge;
+    for w in waiting.iter().filter(|w| w.sample.t_s <= last_s - edge) {
+        add(w, from_s);
+    }
     let (kinematic_path, percentage_path) = paths.finish()?;
     let horizons = options
         .horizons_s

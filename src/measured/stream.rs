@@ -59,16 +59,6 @@ pub(crate) fn for_each_planned(
     if let Some(err) = failed {
         return Err(err);
     }
-    // The plan's end is the time of its last row (its first pass read it):
-    // anything else means the file changed between the passes.
-    if last_t != plan.end_s {
-        return Err(crate::log::LogError::new(
-            &plan.path,
-            0,
-            "the log changed while it was read: its rows differ from its first pass".into(),
-        )
-        .into());
-    }
     Ok(last_t)
 }
 
@@ -132,8 +122,13 @@ impl Pull {
 struct Slot {
     pull: Pull,
     command: Commands,
+    /// The run's steps: known once the log has ended (the run's duration
+    /// is its last sample's time), `u64::MAX` until then.
     steps: u64,
     stride: u64,
+    dt_s: f64,
+    /// Time of the log's latest sample (s).
+    latest_s: f64,
     /// Time of the last sample fed (s); +∞ once the log has ended.
     fed_s: f64,
     /// Log samples waiting for the run sample at or after them.
@@ -165,10 +160,24 @@ impl Slot {
                         self.command.speed_point(&e).1,
                     );
                     self.fed_s = t;
+                    self.latest_s = t;
+                    self.sums.seen(t);
                     self.pending.push_back(e);
                 }
-                None => self.fed_s = f64::INFINITY,
+                None => self.ended(),
             }
+        }
+    }
+
+    /// The log has ended at its latest sample: the run's length and steady
+    /// part follow (as `drive::driven` sets them from the log's last sample).
+    fn ended(&mut self) {
+        self.fed_s = f64::INFINITY;
+        let end = self.latest_s.max(0.1);
+        self.steps = crate::scenario::steps_for(end, self.dt_s);
+        self.sums.end(self.latest_s);
+        if let Some(p) = &mut self.per {
+            p.steady_after_s = p.steady_after_s.min(end);
         }
     }
 
@@ -194,7 +203,9 @@ impl Slot {
             return Err(Error::BadInput("a driven run with no sample".into()));
         };
         let a = self.before.unwrap_or(b);
-        while let Some(e) = self.pending.pop_front().or_else(|| self.pull.next()) {
+        // The run ends with its log, whose samples are all fed by then.
+        debug_assert!(self.fed_s.is_infinite());
+        while let Some(e) = self.pending.pop_front() {
             self.sums.add(&e, &a, &b);
         }
         Ok((
@@ -208,27 +219,41 @@ impl Slot {
 /// they are made: `analysis::analyse`'s steady statistics, which need only
 /// its first pass; `None` where the paper's models are singular on it.
 pub struct SteadyPer {
+    geometry: crate::kinematics::Geometry,
     analyser: Option<crate::analysis::Analyser>,
+    /// Where the analyser's steady part starts (s).
+    from_s: f64,
+    /// Where the run's steady part starts (s): `from_s`, or earlier where
+    /// the log ended before it (then only the run's last samples count).
     steady_after_s: f64,
+    /// The run's last two samples.
+    tail: VecDeque<Sample>,
 }
 
 impl SteadyPer {
     /// The PER of a run of `geometry` from `steady_after_s` (s) on.
     pub fn new(geometry: crate::kinematics::Geometry, steady_after_s: f64) -> Self {
         Self {
+            geometry,
             analyser: Some(crate::analysis::Analyser::new(
                 geometry,
                 steady_after_s,
                 None,
                 None,
             )),
+            from_s: steady_after_s,
             steady_after_s,
+            tail: VecDeque::with_capacity(3),
         }
     }
 
     /// Sample `s` of the run (those before the steady part are skipped).
     pub fn push(&mut self, s: &Sample) {
-        if s.t_s < self.steady_after_s {
+        self.tail.push_back(*s);
+        if self.tail.len() > 2 {
+            self.tail.pop_front();
+        }
+        if s.t_s < self.from_s {
             return;
         }
         if let Some(a) = &mut self.analyser {
@@ -240,7 +265,19 @@ impl SteadyPer {
 
     /// The PER, 1 − R_measured / R_ideal.
     pub fn finish(self) -> Option<f64> {
-        let (analysis, _) = self.analyser?.percentages().finish();
+        let analyser = if self.steady_after_s < self.from_s {
+            // The steady part moved to the log's end, after the run's
+            // samples that the analyser skipped: its last samples only.
+            let mut a =
+                crate::analysis::Analyser::new(self.geometry, self.steady_after_s, None, None);
+            for s in self.tail.iter().filter(|s| s.t_s >= self.steady_after_s) {
+                a.push(s, false).ok()?;
+            }
+            a
+        } else {
+            self.analyser?
+        };
+        let (analysis, _) = analyser.percentages().finish();
         analysis.steady.per_measured
     }
 }
@@ -309,24 +346,26 @@ pub fn open_loop_batch(
                 command,
                 steps: 0,
                 stride: 1,
+                dt_s: settings.dt_s,
+                latest_s: 0.0,
                 fed_s: f64::INFINITY,
                 pending: VecDeque::new(),
                 before: None,
                 last: None,
-                sums: MismatchSums::new(0.0..=0.0, lateral),
+                sums: MismatchSums::new(0.0, edge, lateral),
                 per: None,
                 outcome: None,
             };
             match started {
                 Ok(st) => {
                     let t0 = st.first.sample.t_s;
-                    slot.steps = st.scenario.steps();
+                    slot.steps = u64::MAX;
                     slot.stride = st.scenario.output_stride();
                     slot.fed_s = t0;
+                    slot.latest_s = t0;
                     slot.pending.push_back(st.first);
-                    slot.sums = MismatchSums::new((t0 + edge)..=(plan.end_s - edge), lateral);
-                    let steady_after = st.scenario.analysis().steady_after_s;
-                    slot.per = with_per.then(|| SteadyPer::new(geometry, steady_after));
+                    slot.sums = MismatchSums::new(t0, edge, lateral);
+                    slot.per = with_per.then(|| SteadyPer::new(geometry, plan.steady_after_s));
                 }
                 Err(e) => {
                     batch.remove(index);
@@ -335,7 +374,7 @@ pub fn open_loop_batch(
             }
             slots.push(slot);
         }
-        let plan: Vec<(u64, u64)> = slots.iter().map(|s| (s.steps, s.stride)).collect();
+        let mut plan: Vec<(u64, u64)> = slots.iter().map(|s| (s.steps, s.stride)).collect();
         let dt = settings.dt_s;
         let mut finished = Vec::new();
         let mut i = 0u64;
@@ -343,6 +382,7 @@ pub fn open_loop_batch(
             for (k, s) in slots.iter_mut().enumerate() {
                 if let Some(t) = batch.t_s(k) {
                     s.feed(&mut batch, k, t + dt);
+                    plan[k].0 = s.steps;
                 }
             }
             // The step at i = steps is taken only to read the final state.
@@ -539,4 +579,93 @@ pub fn for_each_window_batch(
         Ok(())
     })?;
     flush(&mut rows, offset, &mut ready)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The streamed routes against the same computations in memory, on a
+    //! committed log: an identity (the two routes must agree bit for bit),
+    //! which holds only if the stream feeds, brackets and cuts exactly as
+    //! the whole-log code does — including a plan cut between two rows.
+    use std::path::{Path, PathBuf};
+
+    use super::*;
+    use crate::measured::drive::{compare_with, driven};
+    use crate::measured::horizon::{history_s, velocity_point_x_m, windows};
+    use crate::measured::{load, prepare};
+
+    fn root() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    /// The Hunter SE vehicle, its spec, and the plans of two slaloms: the
+    /// first whole, the second cut at 20.013 s, between two rows.
+    fn setup() -> (Scenario, LogSpec, Vec<LogPlan>, ReferenceEstimate) {
+        let logs = root().join("scenarios/logs");
+        let base = crate::scenario::load(&logs.join("hunter_se_vehicle.ron")).unwrap();
+        let spec = crate::log::load_spec(&logs.join("hunter_se.ron")).unwrap();
+        let data = root().join("data/hunter_se");
+        let paths = [
+            data.join("slalom_ccw_t_0_4_s_0_1047.csv"),
+            data.join("slalom_ccw_t_0_4_s_0_2094.csv"),
+        ];
+        let (mut plans, reference) = prepare(&paths, &spec).unwrap();
+        plans[1].end_s = 20.013;
+        (base, spec, plans, reference)
+    }
+
+    #[test]
+    fn streamed_open_loop_equals_the_run_in_memory() {
+        let (base, spec, plans, reference) = setup();
+        let lateral = LateralPoint {
+            geometry: base.vehicle().geometry,
+            point_x_m: velocity_point_x_m(&spec),
+        };
+        let streamed = open_loop_batch(&base, &plans, &spec, &spec, reference, Some(lateral), true);
+        for (plan, got) in plans.iter().zip(streamed) {
+            let log = load(plan, &spec, reference).unwrap();
+            let run = driven(&base, &log, &spec).unwrap();
+            let trace = crate::pipeline::simulate(&run).unwrap();
+            let expected = compare_with(&trace, &log, spec.edge_s(), Some(lateral));
+            let after = run.analysis().steady_after_s;
+            let steady: Vec<_> = trace
+                .samples
+                .iter()
+                .filter(|x| x.t_s >= after)
+                .copied()
+                .collect();
+            let per =
+                crate::analysis::analyse(&base.vehicle().geometry, &steady, after, None, None)
+                    .ok()
+                    .and_then(|a| a.steady.per_measured);
+            let (m, p) = got.unwrap();
+            assert_eq!(m, expected, "{}", plan.name);
+            assert_eq!(p, per, "{}", plan.name);
+        }
+    }
+
+    #[test]
+    fn streamed_horizon_batches_equal_the_windows_in_memory() {
+        let (base, spec, plans, reference) = setup();
+        for plan in &plans {
+            let log = load(plan, &spec, reference).unwrap();
+            let expected = windows(&log, 1.0, spec.file.min_speed_mps);
+            let expected_scores =
+                crate::measured::predict::horizon_scores(&base, &log, &spec, &expected).unwrap();
+            // Batches of 3 windows: many batch edges, each with its history.
+            let mut scores = Vec::new();
+            let mut count = 0;
+            let history = history_s(&base);
+            for_each_window_batch(plan, &spec, reference, 1.0, history, 3, |chunk, ws| {
+                count += ws.len();
+                scores.extend(crate::measured::predict::horizon_scores(
+                    &base, chunk, &spec, ws,
+                )?);
+                Ok(())
+            })
+            .unwrap();
+            assert_eq!(count, expected.len(), "{}", plan.name);
+            assert_eq!(scores, expected_scores, "{}", plan.name);
+        }
+    }
 }

@@ -267,6 +267,11 @@ fn estimator(f: &ScenarioFile, e: &file::EstimatorFile, steady_after_s: f64) -> 
     }
 }
 
+/// Steps of a run `duration_s` long at `dt_s` (at least 1).
+pub(crate) fn steps_for(duration_s: f64, dt_s: f64) -> u64 {
+    ((duration_s / dt_s).round() as u64).max(1)
+}
+
 impl Scenario {
     /// Checks a scenario file's values and converts them. The error is the
     /// first violation in file order, with its field path.
@@ -277,7 +282,7 @@ impl Scenario {
         let f = &file;
         let steady_after_s = f.analysis.steady_after_s.unwrap_or(f.duration_s / 2.0);
         let s = Self {
-            steps: ((f.duration_s / f.dt_s).round() as u64).max(1),
+            steps: steps_for(f.duration_s, f.dt_s),
             output_stride: ((f.output_interval_s / f.dt_s).round() as u64).max(1),
             vehicle: vehicle(&f.vehicle),
             terrain: terrain(&f.terrain),
