@@ -348,6 +348,18 @@ impl Slip {
         }
     }
 
+    /// [`Self::of_velocity`] without its angle (NaN), for a law that reads
+    /// only tan s and a step that records no slip angle: the same `tan`
+    /// and `ref_speed_mps`, bit for bit, without the `atan2`.
+    #[inline]
+    pub fn of_tangent(v_lat_mps: f64, v_ref_mps: f64) -> Self {
+        Self {
+            angle_rad: f64::NAN,
+            tan: v_lat_mps / v_ref_mps,
+            ref_speed_mps: v_ref_mps,
+        }
+    }
+
     /// The slip of angle `s` (rad), at a slip denominator of 1 m/s (so
     /// that a slip-velocity law reads tan s m/s).
     #[inline]
@@ -401,6 +413,21 @@ impl TyreModel {
     #[inline]
     pub fn lateral_force_n(&self, slip_rad: f64, fz_n: f64, mu: f64) -> f64 {
         self.lateral_force_at(Slip::of_angle(slip_rad), fz_n, mu)
+    }
+
+    /// Whether [`Self::lateral_force_at`] reads the slip angle itself, not
+    /// only its tangent and the slip velocity: false for Fiala (tan s) and
+    /// a friction curve of the slip velocity.
+    #[inline]
+    pub fn reads_slip_angle(&self) -> bool {
+        !matches!(
+            self.law,
+            ForceLaw::Fiala
+                | ForceLaw::FrictionCurve {
+                    slip: LateralSlip::Velocity,
+                    ..
+                }
+        )
     }
 
     /// [`Self::lateral_force_n`] at a [`Slip`] whose tangent is known.

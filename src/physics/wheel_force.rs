@@ -121,6 +121,9 @@ pub struct WheelInputs {
     pub rolling_resistance: f64,
     /// Time step (s), for the relaxation lag.
     pub dt_s: f64,
+    /// Whether the step is recorded: its slip angle is then computed even
+    /// where the tyre law reads only tan s (the trace needs the angle).
+    pub record: bool,
 }
 
 /// What a wheel remembers from one step to the next.
@@ -136,7 +139,9 @@ pub struct WheelState {
 pub struct WheelForce {
     /// The force on the body at the wheel (N).
     pub force_n: Vector,
-    /// Tyre slip angle s = atan(v_lat / max(|v_long|, v_min)) (rad).
+    /// Tyre slip angle s = atan(v_lat / max(|v_long|, v_min)) (rad); NaN
+    /// on a step not recorded whose tyre law reads only tan s
+    /// ([`super::tyre::TyreModel::reads_slip_angle`]).
     pub tyre_slip_rad: f64,
     /// Longitudinal force in the wheel frame (N).
     pub fx_n: f64,
@@ -156,7 +161,14 @@ pub fn wheel_force(w: &Wheel, inputs: &WheelInputs, state: &mut WheelState) -> W
     let v = inputs.velocity_mps;
     let (v_long, v_lat) = (v.dot(e), v.dot(n));
     let vmin = inputs.min_slip_speed_mps;
-    let slip = Slip::of_velocity(v_lat, v_long.abs().max(vmin));
+    // The angle is an atan2, a fifth of a wheel's force: made only where
+    // the law or the trace reads it (Fiala reads tan s alone).
+    let v_ref = v_long.abs().max(vmin);
+    let slip = if inputs.record || w.tyre.reads_slip_angle() {
+        Slip::of_velocity(v_lat, v_ref)
+    } else {
+        Slip::of_tangent(v_lat, v_ref)
+    };
     let fz = inputs.fz_n;
     let mut fy = w.tyre.lateral_force_at(slip, fz, inputs.mu);
     let sigma = w.tyre.relaxation_length_m;

@@ -80,6 +80,8 @@ pub struct Vehicle {
     /// Steering actuator angle (rad) and rate (rad/s).
     gamma_rad: f64,
     gamma_rate_radps: f64,
+    /// The articulation motor's target (rad), as last set (RS only).
+    motor_gamma_rad: f64,
     /// The previous step's forces, for the load transfer.
     transfer: LoadTransfer,
     /// Each wheel's memory (relaxation), fl, fr, rl, rr.
@@ -181,6 +183,8 @@ impl Vehicle {
             speed,
             controller,
             gamma_rad: init.gamma_rad,
+            // `spawn` built the joint with this target.
+            motor_gamma_rad: init.gamma_rad,
             gamma_rate_radps: 0.0,
             transfer: LoadTransfer::default(),
             steer_gamma_rad: f64::NAN,
@@ -290,13 +294,20 @@ impl Vehicle {
             },
         ) = (self.bodies.joint, self.spec.bodies)
         {
-            if let Some(joint) = joints.get_mut(j, true) {
-                joint.data.set_motor_position(
-                    JointAxis::AngX,
-                    self.gamma_rad,
-                    a.stiffness_nm_per_rad,
-                    a.damping_nms_per_rad,
-                );
+            // Only when the target moved: rapier takes a joint borrowed
+            // mutably as changed and rebuilds its solver's joint
+            // constraints at the next step (setting the same target
+            // again changes nothing else).
+            if self.motor_gamma_rad != self.gamma_rad {
+                self.motor_gamma_rad = self.gamma_rad;
+                if let Some(joint) = joints.get_mut(j, true) {
+                    joint.data.set_motor_position(
+                        JointAxis::AngX,
+                        self.gamma_rad,
+                        a.stiffness_nm_per_rad,
+                        a.damping_nms_per_rad,
+                    );
+                }
             }
         }
 
@@ -390,6 +401,7 @@ impl Vehicle {
                             .rolling_resistance
                             .unwrap_or(self.spec.rolling_resistance),
                         dt_s: self.dt_s,
+                        record,
                     },
                     &mut self.states[i],
                 );
