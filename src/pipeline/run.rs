@@ -138,6 +138,13 @@ pub fn write_outcome(out_dir: &Path, s: &Scenario, o: &Outcome) -> Result<PathBu
 /// Samples kept for the plots of a streamed run: at most this many.
 pub const PLOT_SAMPLES: usize = 5000;
 
+/// A streamed run hands its samples to its analysis thread in batches of
+/// this many (one hand-over a sample cost more than the thread saved)…
+const SAMPLE_BATCH: usize = 64;
+
+/// …and the physics may be this many batches ahead of the analysis.
+const SAMPLE_QUEUE: usize = 16;
+
 /// A streamed run of `s` into `out_dir/<name>/`, one pass over the physics.
 /// Each sample feeds the steady statistics and the replay and ideal models
 /// at once; its trace.csv row up to the percentage-model columns and the
@@ -163,40 +170,78 @@ pub fn run_to_folder(
     let names = patch_names(s);
     let total = (s.steps() / s.output_stride() + 2) as usize;
     let thin = total.div_ceil(PLOT_SAMPLES).max(1);
-    let mut first = analyser(s);
-    let mut spill = spill;
-    let mut estimator = estimator(s);
-    let mut failure: Option<Error> = None;
-    let mut index = 0usize;
-    let physics = simulate_while(s, |x| {
-        let step = first
-            .push(&x, index.is_multiple_of(thin))
-            .map_err(Error::from)
-            .and_then(|points| {
-                let est = estimator.as_mut().map(|e| e.push(&x));
-                spill.push(&x, &names, &points, est.as_ref())
-            });
-        if let Err(e) = step {
-            failure = Some(e);
-            return false;
+    // The physics on this thread, each sample's analysis, estimate and
+    // spill on a second one (the spill's text is most of a sample's cost
+    // beside the physics): the same work in the same order, overlapped.
+    // The consumer stops at its first error and drops the channel, which
+    // stops the physics at its next sample; its error then comes first, as
+    // when the physics stopped at it.
+    let (physics, (first, spill, estimator, failure)) = std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Sample>>(SAMPLE_QUEUE);
+        let names = &names;
+        let consumer = scope.spawn(move || {
+            let mut first = analyser(s);
+            let mut spill = spill;
+            let mut estimator = estimator(s);
+            let mut failure: Option<Error> = None;
+            let mut index = 0usize;
+            'batches: for batch in rx {
+                for x in batch {
+                    let step = first
+                        .push(&x, index.is_multiple_of(thin))
+                        .map_err(Error::from)
+                        .and_then(|points| {
+                            let est = estimator.as_mut().map(|e| e.push(&x));
+                            spill.push(&x, names, &points, est.as_ref())
+                        });
+                    if let Err(e) = step {
+                        failure = Some(e);
+                        break 'batches;
+                    }
+                    index += 1;
+                }
+            }
+            (first, spill, estimator, failure)
+        });
+        let mut cancelled = false;
+        let mut batch = Vec::with_capacity(SAMPLE_BATCH);
+        let mut open = true;
+        let physics = simulate_while(s, |x| {
+            let t = x.t_s;
+            batch.push(x);
+            if batch.len() == SAMPLE_BATCH {
+                let full = std::mem::replace(&mut batch, Vec::with_capacity(SAMPLE_BATCH));
+                if tx.send(full).is_err() {
+                    open = false;
+                    return false;
+                }
+            }
+            observer.progress(t as u64, "");
+            if observer.keep_going() {
+                true
+            } else {
+                cancelled = true;
+                false
+            }
+        });
+        if open && !batch.is_empty() {
+            // A consumer that has stopped has its error: nothing to lose.
+            let _ = tx.send(batch);
         }
-        index += 1;
-        observer.progress(x.t_s as u64, "");
-        if observer.keep_going() {
-            true
-        } else {
-            failure = Some(Error::Cancelled);
-            false
-        }
+        drop(tx);
+        let (first, spill, estimator, failure) =
+            consumer.join().expect("the analysis thread does not panic");
+        let failure = failure.or(cancelled.then_some(Error::Cancelled));
+        (physics, (first, spill, estimator, failure))
     });
+    if let Some(e) = failure {
+        return Err(e);
+    }
     if let Err(diverged) = physics {
         drop(stage);
         let path = write_partial_trace(out_dir, s)?;
         return Err(Error::from(diverged)
             .context(format!("samples up to the fault are in {}", path.display())));
-    }
-    if let Some(e) = failure {
-        return Err(e);
     }
     let mut second = first.percentages();
     let path = stage.path("trace.csv");

@@ -219,9 +219,17 @@ pub fn write_plots_and_report(
             },
         ),
     ];
-    for (file, chart) in &charts {
+    // The charts drawn in parallel, written in order.
+    let svgs: Vec<String> = {
+        use rayon::prelude::*;
+        charts
+            .par_iter()
+            .map(|(_, chart)| chart.to_svg())
+            .collect::<Result<_>>()?
+    };
+    for ((file, _), svg) in charts.iter().zip(svgs) {
         let path = stage.path(file);
-        std::fs::write(&path, chart.to_svg()?).at(&path)?;
+        std::fs::write(&path, svg).at(&path)?;
     }
     let path = stage.path("report.md");
     std::fs::write(&path, markdown(head, summary)).at(&path)?;
