@@ -7,10 +7,19 @@
 //! (`batch/ackermann_x32`) so that the two can be compared as a ratio on a
 //! busy machine. It is a benchmark only, never the simulator: rapier
 //! integrates every vehicle cosim simulates.
+//!
+//! After criterion's figures it prints the ratios of issue #24, timed
+//! interleaved in this process ([`ratios`]): the 128-run sweep per core
+//! against this Euler, the sweep's two-thread scaling, and the two-thread
+//! scaling of the Euler itself (the host's ceiling). Run it as
+//! `cargo bench --profile release -p cosim-bench --bench reference`, so that
+//! the library and rapier are the release build `cosim sweep` runs (plain
+//! `cargo bench` builds them in the bench profile: -O1, debug assertions).
 
 use std::path::Path;
+use std::time::Instant;
 
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, Criterion, Throughput};
 
 /// Steps per iteration. `cosim sweep` reads this bench's criterion record
 /// to state its speed against it and takes an iteration to be 1000 steps.
@@ -121,5 +130,116 @@ fn reference(c: &mut Criterion) {
     group.finish();
 }
 
+/// Steps/s of the hand-written Euler over `steps` steps on this thread.
+fn euler_rate(steps: u64) -> f64 {
+    let gamma = (L / 3.0f64).atan();
+    let t0 = Instant::now();
+    let mut car = Car {
+        x: 0.0,
+        y: -3.0,
+        theta: 0.0,
+        vx: 1.0,
+        vy: 0.0,
+        omega: 1.0 / 3.0,
+    };
+    for _ in 0..steps {
+        step(&mut car, gamma, 1.0, 1e-3);
+    }
+    std::hint::black_box((car.x, car.y));
+    steps as f64 / t0.elapsed().as_secs_f64()
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len();
+    (xs[(n - 1) / 2] + xs[n / 2]) / 2.0
+}
+
+/// The ratios of issue #24, timed interleaved in this process (each round
+/// runs each measurement once, back to back): the whole 128-run sweep of
+/// `scenarios/sweeps/ackermann_128.ron` (what `cosim sweep` runs: parsing,
+/// batched physics, the streamed analysis, runs.csv) on one thread against
+/// the Euler of the same car on one thread, as vehicle-steps/s; the sweep on
+/// two threads against one; and the Euler run on two threads at once
+/// against one, the ceiling the host's two cores give any two-thread run.
+/// Rounds: `COSIM_BENCH_ROUNDS` (default 5); `COSIM_BENCH_ROUNDS=0` skips it.
+fn ratios() {
+    let rounds: usize = std::env::var("COSIM_BENCH_ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(5);
+    if rounds == 0 {
+        return;
+    }
+    let file = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .join("scenarios/sweeps/ackermann_128.ron");
+    let plan = cosim::sweep::Plan::load(&file).expect("committed sweep is valid");
+    let out = tempfile::tempdir().expect("temp dir");
+    let sweep = |threads: usize, round: usize| {
+        let opts = cosim::sweep::SweepOptions {
+            out: out.path().join(format!("j{threads}_{round}")),
+            threads,
+            shard: None,
+            traces: false,
+            resume: false,
+        };
+        let (_, stats) = cosim::sweep::run_sweep(&plan, &opts, &cosim::observe::Unobserved)
+            .expect("the sweep runs");
+        stats
+    };
+    let steps = sweep(1, usize::MAX).vehicle_steps;
+    let (mut per_core, mut scaling, mut ceiling) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut euler, mut j1) = (Vec::new(), Vec::new());
+    for round in 0..rounds {
+        let e1 = euler_rate(steps);
+        let s1 = sweep(1, round);
+        let s2 = sweep(2, round);
+        let t0 = Instant::now();
+        std::thread::scope(|scope| {
+            let a = scope.spawn(|| euler_rate(steps));
+            let b = scope.spawn(|| euler_rate(steps));
+            (a.join().expect("runs"), b.join().expect("runs"))
+        });
+        let e2 = 2.0 * steps as f64 / t0.elapsed().as_secs_f64();
+        let r1 = s1.vehicle_steps as f64 / s1.seconds;
+        let r2 = s2.vehicle_steps as f64 / s2.seconds;
+        per_core.push(r1 / e1);
+        scaling.push(r2 / r1);
+        ceiling.push(e2 / e1);
+        euler.push(e1);
+        j1.push(r1);
+    }
+    let show = |name: &str, xs: &[f64]| {
+        let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = xs.iter().copied().fold(0.0, f64::max);
+        println!(
+            "  {name:<58} {:.3}× [{lo:.3}, {hi:.3}]",
+            median(xs.to_vec())
+        );
+    };
+    println!(
+        "ackermann_128 ({steps} vehicle-steps), {rounds} interleaved rounds: median [min, max]"
+    );
+    println!(
+        "  (Euler {:.0} steps/s, sweep -j 1 {:.0} vehicle-steps/s: medians)",
+        median(euler),
+        median(j1)
+    );
+    show(
+        "sweep per core / Euler (-j 1 over the Euler, one thread)",
+        &per_core,
+    );
+    show("sweep, two threads / one (-j 2 over -j 1)", &scaling);
+    show(
+        "ceiling: the Euler on two threads at once / on one",
+        &ceiling,
+    );
+}
+
 criterion_group!(benches, reference);
-criterion_main!(benches);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    ratios();
+}

@@ -26,8 +26,10 @@
 //! * `run`: what `cosim run` does, streamed to its folder in one physics
 //!   pass (`run_to_folder`: samples, analysis, spill, trace.csv, plots).
 //!
-//! `cargo bench -p cosim-bench --bench run` (rounds: `COSIM_BENCH_ROUNDS`,
-//! default 7). It prints each variant's median time and its median ratio
+//! `cargo bench --profile release -p cosim-bench --bench run` (rounds:
+//! `COSIM_BENCH_ROUNDS`, default 7): `--profile release` links the library
+//! and rapier as `cosim run` has them; plain `cargo bench` builds them in
+//! the bench profile, at -O1 with debug assertions (docs/performance.md). It prints each variant's median time and its median ratio
 //! to `bare` over the rounds, with the smallest and largest.
 
 use std::path::Path;
