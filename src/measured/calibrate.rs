@@ -617,11 +617,13 @@ fn horizon_scores_of(
         .par_iter()
         .map(|plan| {
             let mut scores = Vec::new();
+            // The candidate's speed floor, the log read as it was read.
+            let finder = super::stream::WindowFinder::new(h, spec.file.min_speed_mps);
             super::stream::for_each_window_batch(
                 plan,
                 read,
                 reference,
-                h,
+                finder,
                 history,
                 batch,
                 |log, ws| {
@@ -835,7 +837,8 @@ pub fn calibrate_plans(
 /// measured PER, the run's simulated PER), and the logs' pooled
 /// percentages and speed-linear law: one streamed pass over each log read
 /// by `read`, in order (the pooled sums add up log after log). The PER
-/// needs only the steady statistics of `analysis::analyse`'s first pass.
+/// needs only the steady statistics of `analysis::analyse`'s first pass
+/// (`None` where its replay or ideal model is singular on the log).
 #[allow(clippy::type_complexity)]
 fn log_statistics(
     plans: &[LogPlan],

@@ -242,12 +242,8 @@ pub fn window_scenario(
     let s = &log.samples;
     let first = &s[w.start];
     let t0 = first.sample.t_s;
-    let lock = base.file().vehicle.max_steering_deg;
-    let gamma_deg = |c: f64| {
-        (spec.steering_gain * c + spec.steering_offset_rad)
-            .to_degrees()
-            .clamp(-lock, lock)
-    };
+    let command = super::drive::Commands::new(base, spec);
+    let gamma_deg = |c: f64| command.gamma_deg(c);
     let from = t0 - history_s(base);
     let span = s
         .iter()

@@ -379,7 +379,7 @@ fn horizon_errors_streamed(
         plan,
         spec,
         reference,
-        horizon_s,
+        stream::WindowFinder::new(horizon_s, spec.file.min_speed_mps),
         history,
         batch,
         |log, ws| {

@@ -18,8 +18,12 @@
 //!   and each batch of them is handed on with the rows it needs (its span
 //!   and the steering history before it) as a small log of its own; the
 //!   rows before the next window's history are dropped.
-//! * **Models** ([`ModelSums`]): the paper's models along the log, sample
-//!   by sample.
+//! * **Models** (`predict`'s `PathSums` and `LawSums`): the paper's models
+//!   along the log, sample by sample.
+//!
+//! A prediction reads each log once for the open-loop run (twice with a
+//! baseline), once for the models and once per horizon; a calibration
+//! reads every log again at each evaluation.
 //!
 //! What is kept per log grows only with the number of horizons (one
 //! position error, 8 bytes, per window for the median and 95th
@@ -63,8 +67,9 @@ pub(crate) fn for_each_planned(
 }
 
 /// Samples handed from a log's reader thread at a time: few enough to
-/// keep the channel small (3 × 256 × 0.6 kB), enough to make its cost
-/// negligible.
+/// keep a log's chunks small (at most four in flight: the reader's, two
+/// in the channel, the run's; 4 × 256 × 0.6 kB), enough to make the
+/// channel's cost negligible.
 const CHUNK: usize = 256;
 
 /// A log's samples pulled in order, read by [`for_each_planned`] on a
@@ -217,7 +222,9 @@ impl Slot {
 
 /// The PER of a simulated run over its steady part, from its samples as
 /// they are made: `analysis::analyse`'s steady statistics, which need only
-/// its first pass; `None` where the paper's models are singular on it.
+/// its first pass; `None` where the replay or ideal model is singular on
+/// it. (The percentage model of `analyse`'s second pass plays no part in
+/// the PER, so a run where only it is singular has a PER.)
 pub struct SteadyPer {
     geometry: crate::kinematics::Geometry,
     analyser: Option<crate::analysis::Analyser>,
@@ -508,22 +515,22 @@ impl WindowFinder {
 /// standstill (whose windows are not kept) cannot grow the buffer.
 const MAX_BUFFERED_ROWS: usize = 1 << 16;
 
-/// Streams `plan`'s log and hands on its horizons of `horizon_s` in
-/// batches: `each` gets a log holding the rows of the batch's windows and
-/// the `history_s` before the first (the steering history a restarted run
-/// carries), and the windows as indices into it. Each batch is at most
-/// `batch` windows; the batches are handed on in order.
-#[allow(clippy::too_many_arguments)]
+/// Streams `plan`'s log, read by `read`, and hands on the horizons
+/// `finder` finds in batches: `each` gets a log holding the rows of the
+/// batch's windows and the `history_s` before the first (the steering
+/// history a restarted run carries), and the windows as indices into it.
+/// Each batch is at most `batch` windows; the batches are handed on in
+/// order. The rows held are those of one batch: memory grows with the
+/// horizon's length times the log's row rate, not with the log's length.
 pub fn for_each_window_batch(
     plan: &LogPlan,
-    spec: &LogSpec,
+    read: &LogSpec,
     reference: ReferenceEstimate,
-    horizon_s: f64,
+    mut finder: WindowFinder,
     history_s: f64,
     batch: usize,
     mut each: impl FnMut(&MeasuredLog, &[Window]) -> Result<()>,
 ) -> Result<()> {
-    let mut finder = WindowFinder::new(horizon_s, spec.file.min_speed_mps);
     let mut rows: VecDeque<Estimated> = VecDeque::new();
     // Index of rows[0] in the log.
     let mut offset = 0usize;
@@ -553,7 +560,7 @@ pub fn for_each_window_batch(
         ready.clear();
         each(&chunk, &ws)
     };
-    for_each_planned(plan, spec, reference, |e| {
+    for_each_planned(plan, read, reference, |e| {
         rows.push_back(*e);
         let closed = finder.push(index, e.sample.t_s, e.sample.kin.v_mps);
         index += 1;
@@ -656,7 +663,8 @@ mod tests {
             let mut scores = Vec::new();
             let mut count = 0;
             let history = history_s(&base);
-            for_each_window_batch(plan, &spec, reference, 1.0, history, 3, |chunk, ws| {
+            let finder = WindowFinder::new(1.0, spec.file.min_speed_mps);
+            for_each_window_batch(plan, &spec, reference, finder, history, 3, |chunk, ws| {
                 count += ws.len();
                 scores.extend(crate::measured::predict::horizon_scores(
                     &base, chunk, &spec, ws,
@@ -667,5 +675,47 @@ mod tests {
             assert_eq!(count, expected.len(), "{}", plan.name);
             assert_eq!(scores, expected_scores, "{}", plan.name);
         }
+    }
+
+    /// The AV-21: a 50 ms steering delay (the steering history before
+    /// t = 0 and before each horizon), its run driven through a steering
+    /// gain 2 % off the spec the log is read by, as a calibration that
+    /// frees the gain reads its logs once.
+    #[test]
+    fn streamed_av21_with_a_steering_delay_and_another_drive_map_equals_memory() {
+        let logs = root().join("scenarios/logs");
+        let base = crate::scenario::load(&logs.join("av21_vehicle.ron")).unwrap();
+        assert!(base.file().vehicle.steering_delay_s > 0.0);
+        let read = crate::log::load_spec(&logs.join("av21.ron")).unwrap();
+        let drive = read.edited(|f| f.steering.gain *= 1.02).unwrap();
+        let path = root().join("data/iac_av21/putnam_park_run4_2_part1.csv");
+        let (plans, reference) = prepare(&[path], &read).unwrap();
+        let got = open_loop_batch(&base, &plans, &read, &drive, reference, None, false);
+        let log = load(&plans[0], &read, reference).unwrap();
+        let trace = crate::pipeline::simulate(&driven(&base, &log, &drive).unwrap()).unwrap();
+        let expected = compare_with(&trace, &log, drive.edge_s(), None);
+        let (m, _) = got.into_iter().next().unwrap().unwrap();
+        assert_eq!(m, expected);
+        let ws = windows(&log, 2.0, drive.file.min_speed_mps);
+        let expected = crate::measured::predict::horizon_scores(&base, &log, &drive, &ws).unwrap();
+        let mut scores = Vec::new();
+        let finder = WindowFinder::new(2.0, drive.file.min_speed_mps);
+        let history = history_s(&base);
+        for_each_window_batch(
+            &plans[0],
+            &read,
+            reference,
+            finder,
+            history,
+            7,
+            |chunk, w| {
+                scores.extend(crate::measured::predict::horizon_scores(
+                    &base, chunk, &drive, w,
+                )?);
+                Ok(())
+            },
+        )
+        .unwrap();
+        assert_eq!(scores, expected);
     }
 }
