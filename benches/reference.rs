@@ -93,20 +93,7 @@ fn reference(c: &mut Criterion) {
     group.throughput(Throughput::Elements(STEPS));
     let gamma = (L / 3.0f64).atan();
     group.bench_function("euler_ackermann", |b| {
-        b.iter(|| {
-            let mut car = Car {
-                x: 0.0,
-                y: -3.0,
-                theta: 0.0,
-                vx: 1.0,
-                vy: 0.0,
-                omega: 1.0 / 3.0,
-            };
-            for _ in 0..STEPS {
-                step(&mut car, gamma, 1.0, 1e-3);
-            }
-            std::hint::black_box((car.x, car.y))
-        })
+        b.iter(|| std::hint::black_box(euler_turn(gamma, STEPS)))
     });
     let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .join("scenarios/paper_turn_ackermann.ron");
@@ -130,10 +117,10 @@ fn reference(c: &mut Criterion) {
     group.finish();
 }
 
-/// Steps/s of the hand-written Euler over `steps` steps on this thread.
-fn euler_rate(steps: u64) -> f64 {
-    let gamma = (L / 3.0f64).atan();
-    let t0 = Instant::now();
+/// The hand-written Euler car on its R = 3 m turn at 1 m/s (steering
+/// `gamma_rad`, dt 1 ms) for `steps` steps from the turn's steady state:
+/// its final position (m).
+fn euler_turn(gamma_rad: f64, steps: u64) -> (f64, f64) {
     let mut car = Car {
         x: 0.0,
         y: -3.0,
@@ -143,9 +130,16 @@ fn euler_rate(steps: u64) -> f64 {
         omega: 1.0 / 3.0,
     };
     for _ in 0..steps {
-        step(&mut car, gamma, 1.0, 1e-3);
+        step(&mut car, gamma_rad, 1.0, 1e-3);
     }
-    std::hint::black_box((car.x, car.y));
+    (car.x, car.y)
+}
+
+/// Steps/s of the hand-written Euler over `steps` steps on this thread.
+fn euler_rate(steps: u64) -> f64 {
+    let gamma = (L / 3.0f64).atan();
+    let t0 = Instant::now();
+    std::hint::black_box(euler_turn(gamma, steps));
     steps as f64 / t0.elapsed().as_secs_f64()
 }
 
