@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::simulate::{patch_names, simulate, simulate_while, PartialRun};
 use crate::analysis::{
-    Analyser, Analysis, AnalysisError, MeasuredPoints, PercentageInput, Summary,
+    Analyser, Analysis, AnalysisError, MeasuredPoints, PercentageInput, PercentagePass, Summary,
 };
 use crate::error::IoContext;
 use crate::estimate::{Estimate, EstimateSummary, Estimator};
@@ -243,12 +243,52 @@ pub fn run_to_folder(
         return Err(Error::from(diverged)
             .context(format!("samples up to the fault are in {}", path.display())));
     }
-    let mut second = first.percentages();
+    let spilled = spill.close()?;
+    let second = first.percentages();
+    // trace.csv and the rest of the folder at once: the report needs only
+    // the percentage model's analysis, which a pass over the spilled inputs
+    // alone (64 bytes a sample, no text) gives; the trace's pass repeats
+    // that model beside the rows' text. The trace's error comes first, as
+    // when the two were written one after the other.
+    let with_estimates = estimator.is_some();
+    let for_trace = second.clone();
+    let (trace, report) = rayon::join(
+        || write_trace(&stage, &spilled, for_trace, with_estimates),
+        || {
+            let mut pass = second;
+            spilled.inputs(|input| pass.push(input).map(drop).map_err(Error::from))?;
+            let (analysis, kept) = pass.finish();
+            let duration = kept.last().map_or(0.0, |x| x.t_s);
+            let mut summary = summarise(s, &analysis, duration);
+            summary.estimate = estimator.as_ref().map(Estimator::summary);
+            let trace = Trace {
+                samples: kept,
+                patch_names: names,
+            };
+            run_folder::write_summary_and_report(&stage, s, &trace, &analysis, &summary)?;
+            Ok::<_, Error>(summary)
+        },
+    );
+    trace?;
+    let summary = report?;
+    spilled.remove()?;
+    Ok((stage.commit()?, summary))
+}
+
+/// trace.csv of a streamed run: each spilled row completed with the
+/// percentage model's cells (`second`, run again over the same inputs) and
+/// the estimator's.
+fn write_trace(
+    stage: &StagedDir,
+    spilled: &Spilled,
+    mut second: PercentagePass,
+    with_estimates: bool,
+) -> Result<()> {
     let path = stage.path("trace.csv");
     let mut out = std::io::BufWriter::new(std::fs::File::create(&path).at(&path)?);
-    let header = trace_csv::header_with(true, estimator.is_some());
+    let header = trace_csv::header_with(true, with_estimates);
     out.write_all(csv_line(&header).as_bytes()).at(&path)?;
-    spill.replay(|row, input, est| {
+    spilled.replay(|row, input, est| {
         let cells = match second.push(input)? {
             Some(p) => crate::format::row(trace_csv::MODEL_COLUMNS, &p),
             None => vec![String::new(); trace_csv::MODEL_COLUMNS.len()],
@@ -264,18 +304,7 @@ pub fn run_to_folder(
         }
         out.write_all(b"\n").at(&path)
     })?;
-    out.flush().at(&path)?;
-    drop(out);
-    let (analysis, kept) = second.finish();
-    let duration = kept.last().map_or(0.0, |x| x.t_s);
-    let mut summary = summarise(s, &analysis, duration);
-    summary.estimate = estimator.as_ref().map(Estimator::summary);
-    let trace = Trace {
-        samples: kept,
-        patch_names: names,
-    };
-    run_folder::write_summary_and_report(&stage, s, &trace, &analysis, &summary)?;
-    Ok((stage.commit()?, summary))
+    out.flush().at(&path)
 }
 
 /// Where a streamed run keeps each sample until k is known: the trace.csv
@@ -360,51 +389,55 @@ impl Spill {
         self.inputs.write_all(&rec).at(&self.inputs_path)
     }
 
-    /// Reads the spilled samples back in order: each row's text and input.
-    /// The spill files are removed afterwards.
-    fn replay(
-        self,
-        mut each: impl FnMut(&[u8], &PercentageInput, Option<&[u8]>) -> Result<()>,
-    ) -> Result<()> {
-        let Self {
-            rows_path,
-            inputs_path,
-            rows,
-            inputs,
-            estimates,
-            ..
-        } = self;
-        let mut estimates_in = match estimates {
+    /// Flushes the spill files, for reading back.
+    fn close(self) -> Result<Spilled> {
+        let flush = |w: std::io::BufWriter<std::fs::File>, p: &Path| {
+            w.into_inner().map(drop).map_err(|e| Error::io(p, e.into_error()))
+        };
+        flush(self.rows, &self.rows_path)?;
+        flush(self.inputs, &self.inputs_path)?;
+        let estimates_path = match self.estimates {
             Some((p, w)) => {
-                w.into_inner().map_err(|e| Error::io(&p, e.into_error()))?;
-                let r = std::io::BufReader::new(std::fs::File::open(&p).at(&p)?);
-                Some((p, r))
+                flush(w, &p)?;
+                Some(p)
             }
             None => None,
         };
-        let mut est_line = Vec::new();
-        rows.into_inner()
-            .map_err(|e| Error::io(&rows_path, e.into_error()))?;
-        inputs
-            .into_inner()
-            .map_err(|e| Error::io(&inputs_path, e.into_error()))?;
-        let mut rows_in = std::io::BufReader::new(std::fs::File::open(&rows_path).at(&rows_path)?);
-        let mut inputs_in =
-            std::io::BufReader::new(std::fs::File::open(&inputs_path).at(&inputs_path)?);
+        Ok(Spilled {
+            rows_path: self.rows_path,
+            inputs_path: self.inputs_path,
+            estimates_path,
+        })
+    }
+}
+
+/// A streamed run's spill files, complete: read back as often as needed,
+/// then removed.
+struct Spilled {
+    rows_path: PathBuf,
+    inputs_path: PathBuf,
+    estimates_path: Option<PathBuf>,
+}
+
+impl Spilled {
+    /// Each sample's [`PercentageInput`] and its row's length, in order.
+    fn records(
+        &self,
+        mut each: impl FnMut(usize, &PercentageInput) -> Result<()>,
+    ) -> Result<()> {
+        let path = &self.inputs_path;
+        let mut inputs_in = std::io::BufReader::new(std::fs::File::open(path).at(path)?);
         let mut rec = [0u8; 64];
-        let mut row = Vec::new();
         loop {
             match inputs_in.read_exact(&mut rec) {
                 Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
-                Err(e) => return Err(Error::io(&inputs_path, e)),
+                Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => return Ok(()),
+                Err(e) => return Err(Error::io(path, e)),
             }
             let f = |i: usize| {
                 f64::from_le_bytes(rec[8 + 8 * i..16 + 8 * i].try_into().expect("8 bytes"))
             };
             let len = u64::from_le_bytes(rec[..8].try_into().expect("8 bytes")) as usize;
-            row.resize(len, 0);
-            rows_in.read_exact(&mut row).at(&rows_path)?;
             let input = PercentageInput {
                 t_s: f(0),
                 v_mps: f(1),
@@ -414,6 +447,32 @@ impl Spill {
                 y_m: f(5),
                 theta_rad: f(6),
             };
+            each(len, &input)?;
+        }
+    }
+
+    /// The spilled inputs alone, in order.
+    fn inputs(&self, mut each: impl FnMut(&PercentageInput) -> Result<()>) -> Result<()> {
+        self.records(|_, input| each(input))
+    }
+
+    /// The spilled samples in order: each row's text, input and, with an
+    /// estimator, its cells.
+    fn replay(
+        &self,
+        mut each: impl FnMut(&[u8], &PercentageInput, Option<&[u8]>) -> Result<()>,
+    ) -> Result<()> {
+        let mut estimates_in = match &self.estimates_path {
+            Some(p) => Some((p, std::io::BufReader::new(std::fs::File::open(p).at(p)?))),
+            None => None,
+        };
+        let mut est_line = Vec::new();
+        let rows_path = &self.rows_path;
+        let mut rows_in = std::io::BufReader::new(std::fs::File::open(rows_path).at(rows_path)?);
+        let mut row = Vec::new();
+        self.records(|len, input| {
+            row.resize(len, 0);
+            rows_in.read_exact(&mut row).at(rows_path)?;
             let est = match estimates_in.as_mut() {
                 Some((p, r)) => {
                     est_line.clear();
@@ -422,14 +481,19 @@ impl Spill {
                 }
                 None => None,
             };
-            each(&row, &input, est)?;
-        }
-        if let Some((p, r)) = estimates_in {
-            drop(r);
+            each(&row, input, est)
+        })
+    }
+
+    /// Removes the spill files.
+    fn remove(self) -> Result<()> {
+        for p in [Some(self.rows_path), Some(self.inputs_path), self.estimates_path]
+            .into_iter()
+            .flatten()
+        {
             std::fs::remove_file(&p).at(&p)?;
         }
-        std::fs::remove_file(&rows_path).at(&rows_path)?;
-        std::fs::remove_file(&inputs_path).at(&inputs_path)
+        Ok(())
     }
 }
 
