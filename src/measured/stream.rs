@@ -35,7 +35,8 @@ use super::drive::{driven_head, out_of_range, Commands, LateralPoint, Mismatch, 
 use super::horizon::Window;
 use super::{LogPlan, MeasuredLog, ReferenceEstimate};
 use crate::log::{for_each_sample, Estimated, LogSpec};
-use crate::physics::world::Batch;
+use crate::physics::world::{Batch, Diverged};
+use crate::pipeline::simulate::{drive_batch, BatchDriver};
 use crate::scenario::Scenario;
 use crate::trace::Sample;
 use crate::{Error, Result};
@@ -381,36 +382,13 @@ pub fn open_loop_batch(
             }
             slots.push(slot);
         }
-        let mut plan: Vec<(u64, u64)> = slots.iter().map(|s| (s.steps, s.stride)).collect();
-        let dt = settings.dt_s;
-        let mut finished = Vec::new();
-        let mut i = 0u64;
-        while batch.active() > 0 {
-            for (k, s) in slots.iter_mut().enumerate() {
-                if let Some(t) = batch.t_s(k) {
-                    s.feed(&mut batch, k, t + dt);
-                    plan[k].0 = s.steps;
-                }
-            }
-            // The step at i = steps is taken only to read the final state.
-            let record = |k: usize| i.is_multiple_of(plan[k].1) || i == plan[k].0;
-            batch.step(record, |k, r| match r {
-                Ok(sample) => {
-                    if let Some(x) = sample {
-                        slots[k].take(x);
-                    }
-                    if i == plan[k].0 {
-                        finished.push(k);
-                    }
-                }
-                Err(d) => slots[k].outcome = Some(Err(Error::Diverged(d))),
-            });
-            for k in finished.drain(..) {
-                slots[k].outcome = Some(slots[k].finish());
-                batch.remove(k);
-            }
-            i += 1;
-        }
+        let mut last_step: Vec<u64> = slots.iter().map(|s| s.steps).collect();
+        let strides: Vec<u64> = slots.iter().map(|s| s.stride).collect();
+        let mut driver = Fed {
+            slots: &mut slots,
+            dt_s: settings.dt_s,
+        };
+        drive_batch(&mut batch, &mut last_step, &strides, &mut driver);
         // Dropping the slots closes their channels, so that a reader still
         // sending (its run diverged) stops; a reader's own failure is the
         // log's fault and comes first.
@@ -430,6 +408,36 @@ pub fn open_loop_batch(
             })
             .collect()
     })
+}
+
+/// [`open_loop_batch`]'s side of the batch run: each log fed before the
+/// step that reads it, its samples compared as they come.
+struct Fed<'a> {
+    slots: &'a mut [Slot],
+    dt_s: f64,
+}
+
+impl BatchDriver for Fed<'_> {
+    fn before_step(&mut self, batch: &mut Batch, last_step: &mut [u64]) {
+        for (k, s) in self.slots.iter_mut().enumerate() {
+            if let Some(t) = batch.t_s(k) {
+                s.feed(batch, k, t + self.dt_s);
+                last_step[k] = s.steps;
+            }
+        }
+    }
+
+    fn sample(&mut self, slot: usize, sample: Sample) {
+        self.slots[slot].take(sample);
+    }
+
+    fn diverged(&mut self, slot: usize, error: Diverged) {
+        self.slots[slot].outcome = Some(Err(Error::Diverged(error)));
+    }
+
+    fn ended(&mut self, slot: usize) {
+        self.slots[slot].outcome = Some(self.slots[slot].finish());
+    }
 }
 
 /// A log's driven run, ready to step: its scenario and its first sample.

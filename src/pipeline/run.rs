@@ -392,7 +392,9 @@ impl Spill {
     /// Flushes the spill files, for reading back.
     fn close(self) -> Result<Spilled> {
         let flush = |w: std::io::BufWriter<std::fs::File>, p: &Path| {
-            w.into_inner().map(drop).map_err(|e| Error::io(p, e.into_error()))
+            w.into_inner()
+                .map(drop)
+                .map_err(|e| Error::io(p, e.into_error()))
         };
         flush(self.rows, &self.rows_path)?;
         flush(self.inputs, &self.inputs_path)?;
@@ -421,10 +423,7 @@ struct Spilled {
 
 impl Spilled {
     /// Each sample's [`PercentageInput`] and its row's length, in order.
-    fn records(
-        &self,
-        mut each: impl FnMut(usize, &PercentageInput) -> Result<()>,
-    ) -> Result<()> {
+    fn records(&self, mut each: impl FnMut(usize, &PercentageInput) -> Result<()>) -> Result<()> {
         let path = &self.inputs_path;
         let mut inputs_in = std::io::BufReader::new(std::fs::File::open(path).at(path)?);
         let mut rec = [0u8; 64];
@@ -487,9 +486,13 @@ impl Spilled {
 
     /// Removes the spill files.
     fn remove(self) -> Result<()> {
-        for p in [Some(self.rows_path), Some(self.inputs_path), self.estimates_path]
-            .into_iter()
-            .flatten()
+        for p in [
+            Some(self.rows_path),
+            Some(self.inputs_path),
+            self.estimates_path,
+        ]
+        .into_iter()
+        .flatten()
         {
             std::fs::remove_file(&p).at(&p)?;
         }

@@ -174,7 +174,7 @@ pub fn simulate_batch(scenarios: &[&Scenario]) -> Vec<Result<Trace, Box<PartialR
 /// If the scenarios' step settings differ, as [`simulate_batch`].
 pub fn simulate_batch_each(
     scenarios: &[&Scenario],
-    mut each: impl FnMut(usize, Sample),
+    each: impl FnMut(usize, Sample),
 ) -> Vec<Result<(), Diverged>> {
     let Some(first) = scenarios.first() else {
         return Vec::new();
@@ -188,33 +188,81 @@ pub fn simulate_batch_each(
     for s in scenarios {
         batch.add(vehicle_setup(s));
     }
-    let plan: Vec<(u64, u64)> = scenarios
-        .iter()
-        .map(|s| (s.steps(), s.output_stride()))
-        .collect();
-    let mut ends: Vec<Result<(), Diverged>> = vec![Ok(()); scenarios.len()];
+    let mut last_step: Vec<u64> = scenarios.iter().map(|s| s.steps()).collect();
+    let strides: Vec<u64> = scenarios.iter().map(|s| s.output_stride()).collect();
+    let mut driver = EachSample {
+        each,
+        ends: vec![Ok(()); scenarios.len()],
+    };
+    drive_batch(&mut batch, &mut last_step, &strides, &mut driver);
+    driver.ends
+}
+
+/// [`simulate_batch_each`]'s side of [`drive_batch`]: the samples to
+/// `each`, and how each run ended.
+struct EachSample<F> {
+    each: F,
+    ends: Vec<Result<(), Diverged>>,
+}
+
+impl<F: FnMut(usize, Sample)> BatchDriver for EachSample<F> {
+    fn sample(&mut self, slot: usize, sample: Sample) {
+        (self.each)(slot, sample);
+    }
+
+    fn diverged(&mut self, slot: usize, error: Diverged) {
+        self.ends[slot] = Err(error);
+    }
+
+    fn ended(&mut self, _slot: usize) {}
+}
+
+/// The caller's side of a batch run ([`drive_batch`]).
+pub(crate) trait BatchDriver {
+    /// Before each step: a driver whose inputs stream in feeds the slots
+    /// here, and may move a slot's last step (`last_step[slot]`) once it
+    /// knows where its input ends.
+    fn before_step(&mut self, _batch: &mut Batch, _last_step: &mut [u64]) {}
+    /// A recorded sample of `slot`.
+    fn sample(&mut self, slot: usize, sample: Sample);
+    /// `slot` diverged; the batch has removed it.
+    fn diverged(&mut self, slot: usize, error: Diverged);
+    /// `slot` took its last step; it is removed after this.
+    fn ended(&mut self, slot: usize);
+}
+
+/// Steps `batch` until no vehicle is left in it. Slot k records every
+/// `strides[k]`-th step and its last, `last_step[k]`; that step is taken
+/// only to read the final state.
+pub(crate) fn drive_batch(
+    batch: &mut Batch,
+    last_step: &mut [u64],
+    strides: &[u64],
+    driver: &mut impl BatchDriver,
+) {
     let mut finished = Vec::new();
     let mut i = 0u64;
     while batch.active() > 0 {
-        // The step at i = steps is taken only to read the final state.
-        let record = |slot: usize| i.is_multiple_of(plan[slot].1) || i == plan[slot].0;
+        driver.before_step(batch, last_step);
+        let last: &[u64] = last_step;
+        let record = |slot: usize| i.is_multiple_of(strides[slot]) || i == last[slot];
         batch.step(record, |slot, r| match r {
             Ok(sample) => {
                 if let Some(sample) = sample {
-                    each(slot, sample);
+                    driver.sample(slot, sample);
                 }
-                if i == plan[slot].0 {
+                if i == last[slot] {
                     finished.push(slot);
                 }
             }
-            Err(e) => ends[slot] = Err(e),
+            Err(e) => driver.diverged(slot, e),
         });
         for slot in finished.drain(..) {
+            driver.ended(slot);
             batch.remove(slot);
         }
         i += 1;
     }
-    ends
 }
 
 /// Runs `s`, handing each output sample to `each` as it is made, so that a
