@@ -11,6 +11,7 @@ use crate::scenario::Scenario;
 use crate::trace::{Sample, Trace};
 use crate::Result;
 
+use super::edges::InsideEdges;
 use super::{LogPlan, MeasuredLog};
 use crate::log::Estimated;
 
@@ -234,22 +235,32 @@ pub struct LateralPoint {
 /// is set ([`Self::end`]); they are summed in log order either way.
 #[derive(Debug, Clone)]
 pub struct MismatchSums {
-    rates_from_s: f64,
-    edge_s: f64,
-    /// The log samples' rate terms scored so far end here (s).
-    rates_until_s: f64,
-    ended: bool,
+    /// (Δω², ΔV², Δv_lat²) of the samples not yet known to be inside.
+    rates: InsideEdges<(f64, f64, f64)>,
+    rate_sums: RateSums,
     lateral: Option<LateralPoint>,
-    /// (t, Δω², ΔV², Δv_lat²) of samples not yet known to be inside.
-    waiting: std::collections::VecDeque<(f64, f64, f64, f64)>,
     path_sq: f64,
+    heading_sq: f64,
+    samples: usize,
+    last_m: f64,
+}
+
+/// The rate terms of [`MismatchSums`] at the samples inside the edges.
+#[derive(Debug, Clone, Default)]
+struct RateSums {
     yaw_rate_sq: f64,
     speed_sq: f64,
-    heading_sq: f64,
     lateral_sq: f64,
     samples: usize,
-    rate_samples: usize,
-    last_m: f64,
+}
+
+impl RateSums {
+    fn add(&mut self, (dr2, dv2, lat2): (f64, f64, f64)) {
+        self.yaw_rate_sq += dr2;
+        self.speed_sq += dv2;
+        self.lateral_sq += lat2;
+        self.samples += 1;
+    }
 }
 
 impl MismatchSums {
@@ -257,19 +268,12 @@ impl MismatchSums {
     /// are scored `edge_s` inside its ends.
     pub fn new(first_s: f64, edge_s: f64, lateral: Option<LateralPoint>) -> Self {
         Self {
-            rates_from_s: first_s + edge_s,
-            edge_s,
-            rates_until_s: f64::NEG_INFINITY,
-            ended: false,
+            rates: InsideEdges::new(first_s, edge_s),
+            rate_sums: RateSums::default(),
             lateral,
-            waiting: std::collections::VecDeque::new(),
             path_sq: 0.0,
-            yaw_rate_sq: 0.0,
-            speed_sq: 0.0,
             heading_sq: 0.0,
-            lateral_sq: 0.0,
             samples: 0,
-            rate_samples: 0,
             last_m: 0.0,
         }
     }
@@ -277,32 +281,14 @@ impl MismatchSums {
     /// The log has a sample at `t_s`: every sample `edge_s` before it is
     /// inside the log's end.
     pub fn seen(&mut self, t_s: f64) {
-        if !self.ended {
-            self.rates_until_s = self.rates_until_s.max(t_s - self.edge_s);
-            self.release();
-        }
+        let sums = &mut self.rate_sums;
+        self.rates.seen(t_s, |x| sums.add(x));
     }
 
     /// The log's last sample is at `last_s`.
     pub fn end(&mut self, last_s: f64) {
-        self.rates_until_s = last_s - self.edge_s;
-        self.ended = true;
-        self.release();
-        self.waiting.clear();
-    }
-
-    /// Sums the waiting rate terms now known to be inside.
-    fn release(&mut self) {
-        while let Some(&(t, dr2, dv2, lat2)) = self.waiting.front() {
-            if t > self.rates_until_s {
-                break;
-            }
-            self.yaw_rate_sq += dr2;
-            self.speed_sq += dv2;
-            self.lateral_sq += lat2;
-            self.rate_samples += 1;
-            self.waiting.pop_front();
-        }
+        let sums = &mut self.rate_sums;
+        self.rates.end(last_s, |x| sums.add(x));
     }
 
     /// Adds log sample `e` against the run between its samples `a` and `b`.
@@ -324,7 +310,7 @@ impl MismatchSums {
         let dh = crate::kinematics::wrap_angle(theta - k.theta_rad).to_degrees();
         self.path_sq += d * d;
         self.heading_sq += dh * dh;
-        if t >= self.rates_from_s && !(self.ended && t > self.rates_until_s) {
+        if self.rates.may_keep(t) {
             // The run's state at its sample before (not interpolated).
             let lat2 = self.lateral.map_or(0.0, |p| {
                 let ka = &a.kin;
@@ -337,8 +323,9 @@ impl MismatchSums {
                 );
                 (lat - super::horizon::logged_lateral_mps(e)).powi(2)
             });
-            self.waiting.push_back((t, dr * dr, dv * dv, lat2));
-            self.release();
+            let sums = &mut self.rate_sums;
+            self.rates
+                .offer(t, (dr * dr, dv * dv, lat2), |x| sums.add(x));
         }
         self.samples += 1;
         self.last_m = d;
@@ -349,15 +336,16 @@ impl MismatchSums {
     /// else 0.
     pub fn finish(&self) -> Mismatch {
         let n = self.samples.max(1) as f64;
-        let r = self.rate_samples.max(1) as f64;
+        let rates = &self.rate_sums;
+        let r = rates.samples.max(1) as f64;
         Mismatch {
             rms_path_m: (self.path_sq / n).sqrt(),
             final_path_m: self.last_m,
-            rms_yaw_rate_degps: (self.yaw_rate_sq / r).sqrt(),
-            rms_speed_mps: (self.speed_sq / r).sqrt(),
+            rms_yaw_rate_degps: (rates.yaw_rate_sq / r).sqrt(),
+            rms_speed_mps: (rates.speed_sq / r).sqrt(),
             rms_heading_deg: (self.heading_sq / n).sqrt(),
             rms_lateral_velocity_mps: if self.lateral.is_some() {
-                (self.lateral_sq / r).sqrt()
+                (rates.lateral_sq / r).sqrt()
             } else {
                 0.0
             },

@@ -5,6 +5,7 @@
 
 pub mod calibrate;
 pub(crate) mod drive;
+pub(crate) mod edges;
 pub(crate) mod horizon;
 pub(crate) mod logs;
 pub mod predict;

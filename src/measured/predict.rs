@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use super::drive::{compare_with, LateralPoint};
+use super::edges::{each_inside, InsideEdges};
 use super::horizon::{
     history_s, lateral_velocity_mps, logged_lateral_mps, median_p95, model_position_error_m,
     score_physics, velocity_point_x_m, window_scenario, windows, PercentageLaw, SlipLaw, Window,
@@ -284,31 +285,23 @@ fn predict_streamed(
         .iter()
         .map(|&law| LawSums::new(&geometry, spec, law))
         .collect();
-    // The models' rates are scored `edge` inside both ends of the log
-    // (`inner`); a sample waits until one `edge` later shows it is inside.
-    let mut first_s = None;
-    let mut waiting: std::collections::VecDeque<crate::log::Estimated> = Default::default();
-    let mut add = |e: &crate::log::Estimated, from_s: f64| {
-        if e.sample.t_s >= from_s {
-            for s in &mut sums {
-                s.add(e);
-            }
+    // The models' rates are scored `edge` inside both ends of the log.
+    let mut edges: Option<InsideEdges<crate::log::Estimated>> = None;
+    let mut add = |e: crate::log::Estimated| {
+        for s in &mut sums {
+            s.add(&e);
         }
     };
     let last_s = stream::for_each_planned(plan, spec, reference, |e| {
         paths.push(&e.sample)?;
         let t = e.sample.t_s;
-        let from_s = *first_s.get_or_insert(t) + edge;
-        waiting.push_back(*e);
-        while let Some(w) = waiting.front().filter(|w| w.sample.t_s <= t - edge) {
-            add(w, from_s);
-            waiting.pop_front();
-        }
+        let q = edges.get_or_insert_with(|| InsideEdges::new(t, edge));
+        q.offer(t, *e, &mut add);
+        q.seen(t, &mut add);
         Ok(())
     })?;
-    let from_s = first_s.unwrap_or(0.0) + edge;
-    for w in waiting.iter().filter(|w| w.sample.t_s <= last_s - edge) {
-        add(w, from_s);
+    if let Some(mut q) = edges {
+        q.end(last_s, add);
     }
     let (kinematic_path, percentage_path) = paths.finish()?;
     let horizons = options
@@ -465,22 +458,6 @@ impl PathSums {
     }
 }
 
-/// The log's samples away from the differentiator's edges (where its
-/// rates are one-sided), as `drive::compare` scores the yaw rate.
-fn inner<'a>(
-    log: &'a MeasuredLog,
-    spec: &LogSpec,
-) -> impl Iterator<Item = &'a crate::log::Estimated> {
-    let edge = spec.edge_s();
-    let (t0, t1) = match (log.samples.first(), log.samples.last()) {
-        (Some(a), Some(b)) => (a.sample.t_s + edge, b.sample.t_s - edge),
-        _ => (0.0, -1.0),
-    };
-    log.samples
-        .iter()
-        .filter(move |e| (t0..=t1).contains(&e.sample.t_s))
-}
-
 /// The physics' scores: the open-loop run `trace`'s lateral velocity, and
 /// each horizon's restarts of `scenario` (in rapier batches).
 pub fn physics_score(
@@ -567,9 +544,8 @@ pub fn model_score(
     horizons_s: &[f64],
 ) -> ModelScore {
     let mut sums = LawSums::new(geometry, spec, law);
-    for e in inner(log, spec) {
-        sums.add(e);
-    }
+    let samples = log.samples.iter().map(|e| (e.sample.t_s, e));
+    each_inside(samples, spec.edge_s(), |e| sums.add(e));
     let horizons = horizons_s
         .iter()
         .map(|&h| {
