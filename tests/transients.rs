@@ -5,6 +5,7 @@ use std::path::Path;
 
 use cosim::kinematics::GeometryKind;
 use cosim::pipeline::simulate;
+use cosim::scenario::SteeringFile;
 use cosim::validate::transients::{explain, START_S, STEP_RATE_DEGPS};
 use cosim::validate::vehicles::VehicleParams;
 
@@ -38,11 +39,12 @@ fn step_steer_yaw_rate_settles_on_the_bicycle_gain() {
         (GeometryKind::Articulated, 6.56),
         (GeometryKind::Explicit, 3.28),
     ] {
-        let mut p = VehicleParams::car(
-            kind,
-            v,
-            &format!("StepSteer(amplitude_deg: {amp}, rate_degps: {STEP_RATE_DEGPS}, start_s: {START_S})"),
-        );
+        let steering = SteeringFile::StepSteer {
+            amplitude_deg: amp,
+            rate_degps: STEP_RATE_DEGPS,
+            start_s: START_S,
+        };
+        let mut p = VehicleParams::car(kind, v, steering);
         p.duration_s = 8.0;
         p.steady_after_s = 0.0;
         runs.push((kind, p.scenario("step").unwrap()));

@@ -75,6 +75,17 @@ pub enum Drive {
     All,
 }
 
+impl Drive {
+    /// The layout as a scenario file writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rear => "Rear",
+            Self::Front => "Front",
+            Self::All => "All",
+        }
+    }
+}
+
 /// The articulation actuator of an RS vehicle: rapier's force-based joint
 /// motor, a position servo with a torque limit like a steering cylinder.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

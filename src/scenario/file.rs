@@ -103,6 +103,28 @@ mod defaults {
     }
 }
 
+impl ScenarioFile {
+    /// A scenario named `name` of `vehicle` driven by `driver`, every other
+    /// field at the value a file that leaves it out gets: a scenario built
+    /// in code starts from the same defaults as one written by hand.
+    pub fn new(name: &str, vehicle: VehicleFile, driver: DriverFile) -> Self {
+        Self {
+            name: name.to_string(),
+            duration_s: defaults::duration(),
+            dt_s: defaults::dt(),
+            substeps: defaults::substeps(),
+            output_interval_s: defaults::output(),
+            vehicle,
+            terrain: TerrainFile::default(),
+            driver,
+            start: StartFile::default(),
+            analysis: AnalysisFile::default(),
+            guard: Guard::default(),
+            estimator: None,
+        }
+    }
+}
+
 /// The ground: default μ and patches (the last listed wins where they overlap).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -300,6 +322,44 @@ pub struct VehicleFile {
     /// (`driver.speed: Throttle([...])`, needs `wheels`); default none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motor_torque_nm: Option<f64>,
+}
+
+impl VehicleFile {
+    /// A vehicle of `geometry` with track `track_m` (m), tyres
+    /// `front_tyre` and `rear_tyre` and drive-force limit
+    /// `max_drive_force_n` (N), every other field at the value a file that
+    /// leaves it out gets; set the bodies (`body`, or `front_frame` and
+    /// `rear_frame`) that the geometry needs.
+    pub fn new(
+        geometry: Geometry,
+        track_m: f64,
+        front_tyre: TyreFile,
+        rear_tyre: TyreFile,
+        max_drive_force_n: f64,
+    ) -> Self {
+        Self {
+            geometry,
+            track_m,
+            body: None,
+            front_frame: None,
+            rear_frame: None,
+            cg_height_m: 0.0,
+            front_tyre,
+            rear_tyre,
+            drive: defaults::drive(),
+            max_drive_force_n,
+            max_steering_deg: defaults::lock(),
+            steering_rate_degps: defaults::rate(),
+            articulation: ArticulationSpec::default(),
+            min_slip_speed_mps: defaults::vmin(),
+            rolling_resistance: 0.0,
+            wheels: None,
+            aero: None,
+            steering_delay_s: 0.0,
+            steering_lag_s: 0.0,
+            motor_torque_nm: None,
+        }
+    }
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -582,6 +642,52 @@ pub enum TyreFile {
     },
 }
 
+impl TyreFile {
+    /// [`TyreFile::Linear`] of C_α `c` (N/rad), at nominal load `fz0` (N)
+    /// if given (Pacejka's load law with the default p_Ky2), without
+    /// relaxation.
+    pub fn linear(c: f64, fz0: Option<f64>) -> Self {
+        Self::Linear {
+            cornering_stiffness_n_per_rad: c,
+            nominal_load_n: fz0,
+            peak_load_ratio: None,
+            relaxation_length_m: 0.0,
+        }
+    }
+
+    /// [`TyreFile::Fiala`], as [`TyreFile::linear`].
+    pub fn fiala(c: f64, fz0: Option<f64>) -> Self {
+        Self::Fiala {
+            cornering_stiffness_n_per_rad: c,
+            nominal_load_n: fz0,
+            peak_load_ratio: None,
+            relaxation_length_m: 0.0,
+        }
+    }
+
+    /// The relaxation length σ (m), which every law has.
+    pub fn relaxation_length_m_mut(&mut self) -> &mut f64 {
+        match self {
+            Self::Linear {
+                relaxation_length_m,
+                ..
+            }
+            | Self::Fiala {
+                relaxation_length_m,
+                ..
+            }
+            | Self::MagicFormula {
+                relaxation_length_m,
+                ..
+            }
+            | Self::FrictionCurve {
+                relaxation_length_m,
+                ..
+            } => relaxation_length_m,
+        }
+    }
+}
+
 /// p_Ky2 when a file gives a nominal load without it: the stiffness peaks
 /// at twice the nominal load.
 pub const DEFAULT_PEAK_LOAD_RATIO: f64 = 2.0;
@@ -738,5 +844,43 @@ impl Default for TuningFile {
             position_walk_mps: 0.001,
             heading_walk_degps: 0.005,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `text` as a file reads it: the defaults the constructors must give.
+    fn parsed<T: serde::de::DeserializeOwned>(text: &str) -> T {
+        crate::scenario::from_ron(text, std::path::Path::new("test")).unwrap()
+    }
+
+    /// Each constructor fills the fields it is not given as serde does
+    /// for a file that leaves them out.
+    #[test]
+    fn constructors_give_the_file_defaults() {
+        let text = concat!(
+            "Scenario(name: \"x\", vehicle: (geometry: Ackermann(wheelbase_m: 2.6), track_m: 1.5,",
+            " front_tyre: Linear(cornering_stiffness_n_per_rad: 5.0),",
+            " rear_tyre: Fiala(cornering_stiffness_n_per_rad: 6.0, nominal_load_n: 7.0),",
+            " max_drive_force_n: 8.0), driver: (steering: Radius(9.0), speed: Constant(1.0)))",
+        );
+        let vehicle = VehicleFile::new(
+            Geometry::Ackermann { wheelbase_m: 2.6 },
+            1.5,
+            TyreFile::linear(5.0, None),
+            TyreFile::fiala(6.0, Some(7.0)),
+            8.0,
+        );
+        let driver = DriverFile {
+            steering: SteeringFile::Radius(9.0),
+            speed: SpeedSpec::Constant(1.0),
+            speed_bandwidth_radps: None,
+        };
+        assert_eq!(
+            ScenarioFile::new("x", vehicle, driver),
+            parsed::<ScenarioFile>(text)
+        );
     }
 }

@@ -13,6 +13,7 @@ use super::{run_all, Report, Size};
 use crate::format::{csv_text, fixed, md_table};
 use crate::kinematics::geometry::GeometryKind;
 use crate::report::plot::{Chart, Series};
+use crate::scenario::SteeringFile;
 
 /// The transient run of the reference vehicle in geometry `kind`
 /// (`transient_<geometry>`): straight at 5 m/s to 2 s, γ ramps to 8° by
@@ -21,7 +22,16 @@ use crate::report::plot::{Chart, Series};
 /// model's k fitted over t ≥ 16 s. transients.md explains its percentage
 /// model's error from this run.
 pub fn transient_scenario(kind: GeometryKind) -> Result<crate::scenario::Scenario> {
-    let mut p = VehicleParams::car(kind, 5.0, "ProfileDeg([(0.0, 0.0), (2.0, 0.0), (3.0, 8.0), (8.0, 8.0), (9.0, -4.0), (14.0, -4.0), (15.0, 2.0)])");
+    let steering = SteeringFile::ProfileDeg(vec![
+        (0.0, 0.0),
+        (2.0, 0.0),
+        (3.0, 8.0),
+        (8.0, 8.0),
+        (9.0, -4.0),
+        (14.0, -4.0),
+        (15.0, 2.0),
+    ]);
+    let mut p = VehicleParams::car(kind, 5.0, steering);
     p.duration_s = 20.0;
     p.steady_after_s = 16.0;
     Ok(p.scenario(&format!("transient_{}", kind.name()))?

@@ -19,6 +19,8 @@ use crate::format::num;
 use crate::format::{csv_text, fixed, md_table};
 use crate::kinematics::geometry::GeometryKind;
 use crate::report::plot::{panels_to_svg, Chart, Series};
+use crate::scenario::file::TyreFile;
+use crate::scenario::SteeringFile;
 
 fn pct_err(sim: f64, theory: f64) -> f64 {
     100.0 * (sim - theory) / theory.abs()
@@ -170,7 +172,7 @@ fn steady_state(size: Size, files: &mut Files) -> Result<Steady> {
     let scen = cases
         .iter()
         .map(|&(kind, v, r)| {
-            VehicleParams::car(kind, v, &format!("Radius({r:?})"))
+            VehicleParams::car(kind, v, SteeringFile::Radius(r))
                 .scenario(&format!("steady_{}_{v}_{r}", kind.name()))
         })
         .collect::<Result<Vec<_>>>()?;
@@ -361,7 +363,7 @@ fn convergence(
         let scen: Vec<_> = dts
             .iter()
             .map(|&dt| {
-                let mut p = VehicleParams::car(kind, 8.0, "Radius(40.0)");
+                let mut p = VehicleParams::car(kind, 8.0, SteeringFile::Radius(40.0));
                 p.dt_s = dt;
                 p.scenario(&format!("dt_{}_{dt}", kind.name()))
             })
@@ -437,9 +439,9 @@ fn saturation(size: Size, files: &mut Files) -> Result<(f64, f64)> {
         .iter()
         .map(|&(mu, g)| {
             let mut p =
-                VehicleParams::car(GeometryKind::Ackermann, 10.0, &format!("AngleDeg({g:?})"));
-            p.front_tyre = load_sensitive("Fiala", CAR_CF, CAR_FZ_FRONT_N);
-            p.rear_tyre = load_sensitive("Fiala", CAR_CR, CAR_FZ_REAR_N);
+                VehicleParams::car(GeometryKind::Ackermann, 10.0, SteeringFile::AngleDeg(g));
+            p.front_tyre = load_sensitive(TyreFile::fiala, CAR_CF, CAR_FZ_FRONT_N);
+            p.rear_tyre = load_sensitive(TyreFile::fiala, CAR_CR, CAR_FZ_REAR_N);
             p.mu = mu;
             Ok(p.scenario(&format!("sat_{mu}_{g}"))?
                 .edited(|f| f.vehicle.drive = crate::physics::vehicle::Drive::Front)?)

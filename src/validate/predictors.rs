@@ -33,6 +33,8 @@ use crate::analysis::Summary;
 use crate::format::{csv_text, fixed, md_table, num};
 use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::{per_general, per_k, slip_radius, Geometry};
+use crate::scenario::file::TyreFile;
+use crate::scenario::SteeringFile;
 use crate::Result;
 
 use super::geometry_ranking::balance_car;
@@ -498,16 +500,16 @@ const GRID_DT_S: f64 = 0.0025;
 impl CarSet {
     /// The car at speed `v` on radius `r`.
     pub fn params(&self, v: f64, r: f64) -> VehicleParams {
-        let steering = format!("Radius({r:?})");
+        let steering = SteeringFile::Radius(r);
         let mut p = if self.cg_m == 1.43 {
-            VehicleParams::car(GeometryKind::Ackermann, v, &steering)
+            VehicleParams::car(GeometryKind::Ackermann, v, steering)
         } else {
-            balance_car(GeometryKind::Ackermann, self.cg_m, v, &steering)
+            balance_car(GeometryKind::Ackermann, self.cg_m, v, steering)
         };
         match self.tyre {
             "fiala" => {
-                p.front_tyre = load_sensitive("Fiala", CAR_CF, CAR_FZ_FRONT_N);
-                p.rear_tyre = load_sensitive("Fiala", CAR_CR, CAR_FZ_REAR_N);
+                p.front_tyre = load_sensitive(TyreFile::fiala, CAR_CF, CAR_FZ_FRONT_N);
+                p.rear_tyre = load_sensitive(TyreFile::fiala, CAR_CR, CAR_FZ_REAR_N);
             }
             "magic" => {
                 p.front_tyre = super::slip_percentage::magic(CAR_CF, CAR_FZ_FRONT_N);

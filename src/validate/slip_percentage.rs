@@ -19,6 +19,7 @@ use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::{per_general, per_k};
 use crate::report::plot::{panels_to_svg, Chart, Series};
 use crate::scenario::file::TyreFile;
+use crate::scenario::SteeringFile;
 
 struct Case {
     group: &'static str,
@@ -28,32 +29,38 @@ struct Case {
 }
 
 /// Load-sensitive Fiala tyres of the reference car, front and rear.
-fn fiala() -> (String, String) {
+fn fiala() -> (TyreFile, TyreFile) {
     (
-        load_sensitive("Fiala", CAR_CF, CAR_FZ_FRONT_N),
-        load_sensitive("Fiala", CAR_CR, CAR_FZ_REAR_N),
+        load_sensitive(TyreFile::fiala, CAR_CF, CAR_FZ_FRONT_N),
+        load_sensitive(TyreFile::fiala, CAR_CR, CAR_FZ_REAR_N),
     )
 }
 
 /// Magic Formula with slope `c` at zero slip at nominal load `fz` (C = 1.3,
 /// E = −0.5): the same B·C·D as the legacy B = c/(1.3 fz) at μ = 1.
-pub(super) fn magic(c: f64, fz: f64) -> String {
-    format!(
-        "MagicFormula(cornering_stiffness_n_per_rad: {c:?}, nominal_load_n: {fz:?}, c: 1.3, e: -0.5)"
-    )
+pub(super) fn magic(c: f64, fz: f64) -> TyreFile {
+    TyreFile::MagicFormula {
+        cornering_stiffness_n_per_rad: Some(c),
+        b: None,
+        c: 1.3,
+        e: -0.5,
+        nominal_load_n: Some(fz),
+        peak_load_ratio: None,
+        relaxation_length_m: 0.0,
+    }
 }
 
 /// The constant-C_α linear tyres the reports used before load-sensitive
 /// tyres, front and rear: the comparison for what changed.
-fn constant_linear() -> (String, String) {
+fn constant_linear() -> (TyreFile, TyreFile) {
     (
-        format!("Linear(cornering_stiffness_n_per_rad: {CAR_CF:?})"),
-        format!("Linear(cornering_stiffness_n_per_rad: {CAR_CR:?})"),
+        TyreFile::linear(CAR_CF, None),
+        TyreFile::linear(CAR_CR, None),
     )
 }
 
 fn cases(size: Size) -> Vec<Case> {
-    let base = |v: f64, steering: &str| VehicleParams::car(GeometryKind::Ackermann, v, steering);
+    let base = |v: f64, steering| VehicleParams::car(GeometryKind::Ackermann, v, steering);
     let mut c = Vec::new();
     // The anchor: V = 8 m/s on R = 40 m, linear tyres, μ = 1.
     for r in size.pick(
@@ -64,7 +71,7 @@ fn cases(size: Size) -> Vec<Case> {
             group: "A: steering angle at V = 8 m/s",
             label: format!("R = {r} m"),
             x: r,
-            params: base(8.0, &format!("Radius({r:?})")),
+            params: base(8.0, SteeringFile::Radius(r)),
         });
     }
     let gamma_fixed = (2.6f64 / 40.0).atan().to_degrees();
@@ -73,11 +80,11 @@ fn cases(size: Size) -> Vec<Case> {
             group: "B: speed at γ = 3.72°",
             label: format!("V = {v} m/s"),
             x: v,
-            params: base(v, &format!("AngleDeg({gamma_fixed:?})")),
+            params: base(v, SteeringFile::AngleDeg(gamma_fixed)),
         });
     }
     for mu in size.pick(vec![0.2, 0.3, 0.5, 0.8, 1.0], vec![]) {
-        let mut p = base(8.0, "Radius(40.0)");
+        let mut p = base(8.0, SteeringFile::Radius(40.0));
         (p.front_tyre, p.rear_tyre) = fiala();
         p.mu = mu;
         c.push(Case {
@@ -88,7 +95,7 @@ fn cases(size: Size) -> Vec<Case> {
         });
     }
     for scale in size.pick(vec![0.7, 1.0, 1.3, 1.6], vec![1.6]) {
-        let mut p = base(8.0, "Radius(40.0)");
+        let mut p = base(8.0, SteeringFile::Radius(40.0));
         p.mass_kg *= scale;
         p.yaw_inertia_kgm2 *= scale;
         c.push(Case {
@@ -99,7 +106,7 @@ fn cases(size: Size) -> Vec<Case> {
         });
     }
     for x in size.pick(vec![0.9, 1.17, 1.43, 1.7], vec![]) {
-        let mut p = base(8.0, "Radius(40.0)");
+        let mut p = base(8.0, SteeringFile::Radius(40.0));
         p.cg_ahead_of_rear_m = x;
         c.push(Case {
             group: "E: CG position",
@@ -109,7 +116,7 @@ fn cases(size: Size) -> Vec<Case> {
         });
     }
     for h in size.pick(vec![0.0, 0.3, 0.55, 0.8], vec![0.8]) {
-        let mut p = base(8.0, "Radius(40.0)");
+        let mut p = base(8.0, SteeringFile::Radius(40.0));
         p.cg_height_m = h;
         c.push(Case {
             group: "G: CG height (load transfer)",
@@ -123,13 +130,13 @@ fn cases(size: Size) -> Vec<Case> {
         for (name, ft, rt) in [
             (
                 "linear",
-                load_sensitive("Linear", CAR_CF, fzf),
-                load_sensitive("Linear", CAR_CR, fzr),
+                load_sensitive(TyreFile::linear, CAR_CF, fzf),
+                load_sensitive(TyreFile::linear, CAR_CR, fzr),
             ),
             ("fiala", fiala().0, fiala().1),
             ("magic formula", magic(CAR_CF, fzf), magic(CAR_CR, fzr)),
         ] {
-            let mut p = base(v, &format!("Radius({r:?})"));
+            let mut p = base(v, SteeringFile::Radius(r));
             p.front_tyre = ft;
             p.rear_tyre = rt;
             c.push(Case {

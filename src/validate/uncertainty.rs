@@ -22,6 +22,8 @@ use crate::analysis::sensitivity::{quantile, Design};
 use crate::analysis::Summary;
 use crate::format::{csv_text, fixed, md_table, num};
 use crate::kinematics::geometry::GeometryKind;
+use crate::scenario::file::TyreFile;
+use crate::scenario::SteeringFile;
 use crate::Result;
 
 use super::vehicles::{
@@ -230,12 +232,12 @@ pub fn car(
         .enumerate()
         .map(|(i, inp)| inp.at(u.map_or(0.5, |u| u[i])))
         .collect();
-    let mut p = VehicleParams::car(kind, op.speed_mps, &format!("Radius({:?})", op.radius_m));
+    let mut p = VehicleParams::car(kind, op.speed_mps, SteeringFile::Radius(op.radius_m));
     p.mass_kg = x[0];
     p.yaw_inertia_kgm2 *= x[0] / 1500.0;
     p.cg_ahead_of_rear_m = x[1];
-    p.front_tyre = load_sensitive("Fiala", x[2], CAR_FZ_FRONT_N);
-    p.rear_tyre = load_sensitive("Fiala", x[3], CAR_FZ_REAR_N);
+    p.front_tyre = load_sensitive(TyreFile::fiala, x[2], CAR_FZ_FRONT_N);
+    p.rear_tyre = load_sensitive(TyreFile::fiala, x[3], CAR_FZ_REAR_N);
     p.mu = x[4];
     p.cg_height_m = CG_HEIGHT_M;
     p.duration_s = DURATION_S;

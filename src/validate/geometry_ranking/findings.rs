@@ -518,7 +518,7 @@ fn drive_same_findings(cells: &[MapCell], same: &[MapCell], bound: f64) -> Drive
         } else {
             changed.join("; ")
         },
-        layout: SAME_DRIVE.to_string(),
+        layout: SAME_DRIVE.name().to_string(),
         es_wins_per_radius: same
             .iter()
             .filter(|c| c.matching == Matching::Radius && winner_per(c, bound) == "ES")

@@ -5,6 +5,9 @@
 use crate::analysis::Summary;
 use crate::kinematics::geometry::GeometryKind;
 use crate::kinematics::{per_general, steering_for_radius, Geometry};
+use crate::physics::vehicle::Drive;
+use crate::scenario::file::TyreFile;
+use crate::scenario::SteeringFile;
 use crate::validate::run_all;
 use crate::validate::vehicles::{
     load_sensitive, VehicleParams, CAR_CF, CAR_CR, CAR_FZ_FRONT_N, CAR_FZ_REAR_N,
@@ -60,13 +63,18 @@ impl Matching {
 /// C_f = 100 kN/rad and C_r = 120 kN/rad per axle (no load transfer: CG
 /// height 0) and the CG moves the handling balance alone:
 /// K = (m/L)(b/C_f − a/C_r), neutral at b = L·C_f/(C_f + C_r) = 1.18 m.
-pub fn balance_car(kind: GeometryKind, cg_m: f64, speed_mps: f64, steering: &str) -> VehicleParams {
+pub fn balance_car(
+    kind: GeometryKind,
+    cg_m: f64,
+    speed_mps: f64,
+    steering: SteeringFile,
+) -> VehicleParams {
     let mut p = VehicleParams::car(kind, speed_mps, steering);
     p.cg_ahead_of_rear_m = cg_m;
     let front = MASS_KG * G * cg_m / WHEELBASE_M / 2.0;
     let rear = MASS_KG * G * (WHEELBASE_M - cg_m) / WHEELBASE_M / 2.0;
-    p.front_tyre = load_sensitive("Linear", CAR_CF, front);
-    p.rear_tyre = load_sensitive("Linear", CAR_CR, rear);
+    p.front_tyre = load_sensitive(TyreFile::linear, CAR_CF, front);
+    p.rear_tyre = load_sensitive(TyreFile::linear, CAR_CR, rear);
     p
 }
 
@@ -347,7 +355,7 @@ pub fn decision_map(cgs: &[f64], radii: &[f64], matchings: &[Matching]) -> Resul
             for &r in radii {
                 let mut commands = [(0.0, 0.0); 3];
                 for (i, kind) in GeometryKind::ALL.into_iter().enumerate() {
-                    let probe = balance_car(kind, x, MAP_SPEED_MPS, "Radius(1.0)");
+                    let probe = balance_car(kind, x, MAP_SPEED_MPS, SteeringFile::Radius(1.0));
                     let (rear, v) = match matching {
                         Matching::Radius => (r, MAP_SPEED_MPS),
                         Matching::LateralAccel => {
@@ -361,7 +369,7 @@ pub fn decision_map(cgs: &[f64], radii: &[f64], matchings: &[Matching]) -> Resul
                         }
                     };
                     commands[i] = (rear, v);
-                    let mut p = balance_car(kind, x, v, &format!("Radius({rear:?})"));
+                    let mut p = balance_car(kind, x, v, SteeringFile::Radius(rear));
                     p.duration_s = std::f64::consts::TAU * rear / v;
                     p.steady_after_s = p.duration_s / 2.0;
                     scen.push(p.scenario(&format!(
@@ -392,12 +400,12 @@ pub fn cell_key(c: &MapCell) -> String {
     format!("{}_cg{}_r{}", c.matching.name(), c.cg_m, c.radius_m).replace('.', "_")
 }
 
-/// The map's cells with AS on drive layout `drive` ("All", "Rear"): RS
+/// The map's cells with AS on drive layout `drive` (all-wheel, rear): RS
 /// and ES keep their runs where the layout is their usual all-wheel
 /// drive, else all three are rerun.
-pub fn same_drive(cells: &[MapCell], drive: &'static str) -> Result<Vec<MapCell>> {
+pub fn same_drive(cells: &[MapCell], drive: Drive) -> Result<Vec<MapCell>> {
     let rerun: Vec<usize> = match drive {
-        "All" => vec![0],
+        Drive::All => vec![0],
         _ => vec![0, 1, 2],
     };
     let mut scen = Vec::new();
@@ -405,7 +413,7 @@ pub fn same_drive(cells: &[MapCell], drive: &'static str) -> Result<Vec<MapCell>
         for &i in &rerun {
             let kind = GeometryKind::ALL[i];
             let (rear, v) = c.commands[i];
-            let mut p = balance_car(kind, c.cg_m, v, &format!("Radius({rear:?})"));
+            let mut p = balance_car(kind, c.cg_m, v, SteeringFile::Radius(rear));
             p.duration_s = std::f64::consts::TAU * rear / v;
             p.steady_after_s = p.duration_s / 2.0;
             p.drive = Some(drive);

@@ -25,6 +25,8 @@ use super::vehicles::VehicleParams;
 use super::{run_all, Report, Size};
 use crate::analysis::Summary;
 use crate::kinematics::geometry::GeometryKind;
+use crate::physics::vehicle::Drive;
+use crate::scenario::SteeringFile;
 use crate::Result;
 
 /// The paper's own §5.2 turn (R = 3 m, V = 1 m/s, L = 2 m, one lap) with
@@ -44,7 +46,7 @@ fn paper_turns(scenarios_dir: &Path) -> Result<Vec<Summary>> {
 const TITLE: &str = "Does the paper's ranking survive physics?";
 
 /// The drive layout of the same-drive map: the one RS and ES already have.
-pub const SAME_DRIVE: &str = "All";
+pub const SAME_DRIVE: Drive = Drive::All;
 
 /// Builds the report; the §5.2 turns come from `scenarios_dir`.
 pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
@@ -68,7 +70,7 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let scen: Vec<_> = cases
         .iter()
         .map(|&(v, r, kind)| {
-            let mut p = VehicleParams::car(kind, v, &format!("Radius({r:?})"));
+            let mut p = VehicleParams::car(kind, v, SteeringFile::Radius(r));
             // One full turn, as in the paper's Fig. 9 and 13.
             p.duration_s = std::f64::consts::TAU * r / v;
             p.steady_after_s = p.duration_s / 2.0;

@@ -175,7 +175,7 @@ fn simulate_all(scenarios: &[Scenario]) -> Result<Vec<Trace>> {
 /// n of axles the steering angle turns (2 for ES, whose rear axle steers
 /// −γ: its yaw-rate gain is n V/(L + K V²)).
 fn bicycle(kind: GeometryKind, v: f64) -> (f64, f64, f64) {
-    let car = VehicleParams::car(kind, v, "");
+    let car = VehicleParams::car(kind, v, SteeringFile::AngleDeg(0.0));
     let l = car.wheelbase_m;
     let k = understeer_gradient(
         car.mass_kg,
@@ -200,12 +200,32 @@ fn steering_for_accel_deg(kind: GeometryKind, v: f64, ay: f64) -> f64 {
     (ay * (l + k * v * v) / (n * v * v)).to_degrees()
 }
 
+/// ISO 7401 step steer to `amp` (deg) at [`STEP_RATE_DEGPS`] from [`START_S`].
+fn step_steer(amp: f64) -> SteeringFile {
+    SteeringFile::StepSteer {
+        amplitude_deg: amp,
+        rate_degps: STEP_RATE_DEGPS,
+        start_s: START_S,
+    }
+}
+
+/// ISO 7401 sine steer of amplitude `amp` (deg) at `f` (Hz), for
+/// [`SINE_PERIODS`] periods from [`START_S`].
+fn sine_steer(amp: f64, f: f64) -> SteeringFile {
+    SteeringFile::SineSteer {
+        amplitude_deg: amp,
+        frequency_hz: f,
+        periods: SINE_PERIODS,
+        start_s: START_S,
+    }
+}
+
 /// The reference car's scenario for `kind` at `v` with `steering` for
 /// `duration_s`, the steady part from `steady_after_s`.
 fn car(
     kind: GeometryKind,
     v: f64,
-    steering: &str,
+    steering: SteeringFile,
     duration_s: f64,
     steady_after_s: f64,
     name: &str,
@@ -217,7 +237,7 @@ fn car(
 fn car_lagged(
     kind: GeometryKind,
     v: f64,
-    steering: &str,
+    steering: SteeringFile,
     duration_s: f64,
     steady_after_s: f64,
     name: &str,
@@ -228,10 +248,7 @@ fn car_lagged(
     p.steady_after_s = steady_after_s;
     if sigma_m > 0.0 {
         for t in [&mut p.front_tyre, &mut p.rear_tyre] {
-            *t = format!(
-                "{}, relaxation_length_m: {sigma_m:?})",
-                t.trim_end_matches(')')
-            );
+            *t.relaxation_length_m_mut() = sigma_m;
         }
     }
     p.scenario(name)
@@ -399,7 +416,7 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
             scen.push(car(
                 kind,
                 v,
-                &format!("AngleDeg({amp:?})"),
+                SteeringFile::AngleDeg(amp),
                 12.0,
                 6.0,
                 &format!("steady_{tag}"),
@@ -418,7 +435,7 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
             scen.push(car(
                 kind,
                 v,
-                &format!("StepSteer(amplitude_deg: {amp:?}, rate_degps: {STEP_RATE_DEGPS:?}, start_s: {START_S:?})"),
+                step_steer(amp),
                 START_S + 7.0,
                 0.0,
                 &format!("step_{tag}"),
@@ -438,7 +455,7 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
                 scen.push(car(
                     kind,
                     v,
-                    &format!("SineSteer(amplitude_deg: {amp:?}, frequency_hz: {f:?}, periods: {SINE_PERIODS:?}, start_s: {START_S:?})"),
+                    sine_steer(amp, f),
                     START_S + SINE_PERIODS / f + 2.0,
                     0.0,
                     &format!("sine_{tag}_{}", (f * 10.0).round()),
@@ -466,7 +483,12 @@ pub fn manoeuvres(speeds: &[f64]) -> Result<Vec<TransientRun>> {
                 car(
                     kind,
                     v,
-                    &format!("DoubleLaneChange(x_m: 0.0, y_m: 0.0, vehicle_width_m: {CAR_WIDTH_M:?}, lookahead_m: {lookahead:?})"),
+                    SteeringFile::DoubleLaneChange {
+                        x_m: 0.0,
+                        y_m: 0.0,
+                        vehicle_width_m: CAR_WIDTH_M,
+                        lookahead_m: lookahead,
+                    },
                     (20.0 + d.section_starts_m()[5] + 10.0) / v,
                     0.0,
                     &format!("lane_change_{tag}"),
@@ -565,7 +587,7 @@ pub fn relaxation() -> Result<Vec<TransientRun>> {
         scen.push(car_lagged(
             kind,
             v,
-            &format!("AngleDeg({amp:?})"),
+            SteeringFile::AngleDeg(amp),
             12.0,
             6.0,
             &format!("steady_sigma_{sigma}"),
@@ -585,7 +607,7 @@ pub fn relaxation() -> Result<Vec<TransientRun>> {
         scen.push(car_lagged(
             kind,
             v,
-            &format!("SineSteer(amplitude_deg: {amp:?}, frequency_hz: {f:?}, periods: {SINE_PERIODS:?}, start_s: {START_S:?})"),
+            sine_steer(amp, f),
             START_S + SINE_PERIODS / f + 2.0,
             0.0,
             &format!("sine_sigma_{sigma}"),
@@ -651,12 +673,11 @@ pub fn swings(
             let s = car(
                 GeometryKind::Articulated,
                 v,
-                "AngleDeg(0.0)",
+                steering(rate),
                 duration,
                 duration / 2.0,
                 &format!("swing_car_{v}_{rate}"),
-            )?
-            .edited(|f| f.driver.steering = steering(rate))?;
+            )?;
             scen.push(s);
             meta.push(("reference car", rate));
         }
@@ -747,8 +768,22 @@ pub fn explain() -> Result<Explanation> {
     let s = transient_scenario(kind)?;
     let scen = vec![
         s.clone(),
-        car(kind, 5.0, "AngleDeg(8.0)", 12.0, 6.0, "steady_as_5_8deg")?,
-        car(kind, 9.0, "AngleDeg(2.0)", 12.0, 6.0, "steady_as_9_2deg")?,
+        car(
+            kind,
+            5.0,
+            SteeringFile::AngleDeg(8.0),
+            12.0,
+            6.0,
+            "steady_as_5_8deg",
+        )?,
+        car(
+            kind,
+            9.0,
+            SteeringFile::AngleDeg(2.0),
+            12.0,
+            6.0,
+            "steady_as_9_2deg",
+        )?,
     ];
     let mut traces = simulate_all(&scen)?.into_iter();
     let mut next = || traces.next().unwrap_or_default();
@@ -778,7 +813,7 @@ pub fn explain() -> Result<Explanation> {
         committed.trace.clone(),
     )
     .map_err(crate::Error::from)?;
-    let car = VehicleParams::car(kind, 5.0, "");
+    let car = VehicleParams::car(kind, 5.0, SteeringFile::AngleDeg(0.0));
     let l = car.wheelbase_m;
     let k = understeer_gradient(
         car.mass_kg,

@@ -3,8 +3,9 @@
 
 use super::findings::{Findings, Tables};
 use super::{
-    car, pct, simulate_all, speed_cell, steering_for_accel_deg, Explanation, Swing, TransientRun,
-    LAT_ACCEL_MPS2, QUICK_SPEED_MPS, SINE_PERIODS, START_S, STEP_RATE_DEGPS,
+    car, pct, simulate_all, sine_steer, speed_cell, steering_for_accel_deg, step_steer,
+    Explanation, Swing, TransientRun, LAT_ACCEL_MPS2, QUICK_SPEED_MPS, SINE_PERIODS, START_S,
+    STEP_RATE_DEGPS,
 };
 use crate::format::{csv_text, fixed, md_table, num};
 use crate::kinematics::geometry::GeometryKind;
@@ -339,8 +340,15 @@ fn slip_chart(runs: &[TransientRun]) -> Result<String> {
     let v = QUICK_SPEED_MPS;
     let amp = steering_for_accel_deg(kind, v, LAT_ACCEL_MPS2);
     let scen = vec![
-        car(kind, v, &format!("StepSteer(amplitude_deg: {amp:?}, rate_degps: {STEP_RATE_DEGPS:?}, start_s: {START_S:?})"), START_S + 4.0, 0.0, "step_plot")?,
-        car(kind, v, &format!("SineSteer(amplitude_deg: {amp:?}, frequency_hz: 1.0, periods: {SINE_PERIODS:?}, start_s: {START_S:?})"), START_S + SINE_PERIODS + 1.0, 0.0, "sine_plot")?,
+        car(kind, v, step_steer(amp), START_S + 4.0, 0.0, "step_plot")?,
+        car(
+            kind,
+            v,
+            sine_steer(amp, 1.0),
+            START_S + SINE_PERIODS + 1.0,
+            0.0,
+            "sine_plot",
+        )?,
     ];
     let traces = simulate_all(&scen)?;
     let k = runs
