@@ -171,6 +171,21 @@ pub struct RoughFloorFile {
     pub modes: usize,
 }
 
+impl RoughFloorFile {
+    /// A rough floor of correlation length `correlation_length_m` (m),
+    /// every other field at its file default (no ripple until a relative
+    /// standard deviation is set).
+    pub fn new(correlation_length_m: f64) -> Self {
+        Self {
+            seed: defaults::seed(),
+            correlation_length_m,
+            mu_relative_std: 0.0,
+            load_relative_std: 0.0,
+            modes: defaults::modes(),
+        }
+    }
+}
+
 /// Steering and speed commands.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -412,6 +427,25 @@ pub struct WheelsFile {
     /// Needs friction-curve tyres.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub longitudinal_curve: Option<LongitudinalCurveFile>,
+}
+
+impl WheelsFile {
+    /// Wheels of spin inertia `inertia_kgm2` (kg·m²), rolling radius
+    /// `rolling_radius_m` (m) and slip stiffness `longitudinal_stiffness_n`
+    /// (N per unit slip ratio), every other field at its file default
+    /// (μ_x = μ_y, open differentials, no brake torque, no damping).
+    pub fn new(inertia_kgm2: f64, rolling_radius_m: f64, longitudinal_stiffness_n: f64) -> Self {
+        Self {
+            inertia_kgm2,
+            rolling_radius_m,
+            longitudinal_stiffness_n,
+            longitudinal_friction_ratio: defaults::one(),
+            differential: defaults::differential(),
+            max_brake_torque_nm: 0.0,
+            damping_nms: 0.0,
+            longitudinal_curve: None,
+        }
+    }
 }
 
 /// A forward friction curve as written (`physics::tyre::FrictionCurve`):
@@ -882,5 +916,9 @@ mod tests {
             ScenarioFile::new("x", vehicle, driver),
             parsed::<ScenarioFile>(text)
         );
+        let wheels = "(inertia_kgm2: 1.0, rolling_radius_m: 2.0, longitudinal_stiffness_n: 3.0)";
+        assert_eq!(WheelsFile::new(1.0, 2.0, 3.0), parsed::<WheelsFile>(wheels));
+        let floor = "(correlation_length_m: 2.0)";
+        assert_eq!(RoughFloorFile::new(2.0), parsed::<RoughFloorFile>(floor));
     }
 }

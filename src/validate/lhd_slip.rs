@@ -22,185 +22,289 @@ use super::{placeholders, Report, Size};
 use crate::error::IoContext;
 use crate::estimate::{EstimateSummary, Estimator};
 use crate::format::{csv_text, fixed, fixed_opt, md_table};
+use crate::kinematics::Geometry;
+use crate::physics::driver::SpeedSpec;
+use crate::physics::terrain::PatchShape;
+use crate::physics::vehicle::BodySpec;
+use crate::physics::wheel_spin::Differential;
 use crate::pipeline::{analyse_trace, run_estimator, simulate};
+use crate::scenario::file::{EstimatorFile, GyroFile, PatchFile, RoughFloorFile, WheelsFile};
+use crate::scenario::{Scenario, ScenarioFile, SteeringFile};
 use crate::Result;
 
 /// The measured LHD percentages the paper takes from Scheding et al.
 pub const TARGET: (f64, f64) = (0.6619, 0.1662);
 
-/// A physics variant: a name and text edits of mine_turn.ron.
+/// A physics variant: a name and its edit of mine_turn.ron's file.
 struct Physics {
     name: &'static str,
     what: &'static str,
-    edits: &'static [(&'static str, &'static str)],
+    /// The edit; an error names what mine_turn.ron lacks for it.
+    edit: fn(&mut ScenarioFile) -> Result<()>,
 }
 
-const SPEED: &str = "speed: Constant(4.0)";
-/// mine_turn.ron's patch lines and rolling resistance, for the edits.
-const GRAVEL: &str = "(name: \"gravel\", mu: 0.4, x_m: 14.0, y_m: 0.0, shape: Rectangle(width_m: 10.0, height_m: 24.0)),";
-const MUD: &str = "(name: \"mud\", mu: 0.2, x_m: 0.0, y_m: 15.0, shape: Circle(radius_m: 6.0)),";
-const ROLLING: &str = "rolling_resistance: 0.02,";
-/// mine_turn.ron's frames and tyres, which the mirrored machine swaps.
-const FRONT_FRAME: &str =
-    "front_frame: (mass_kg: 26000.0, yaw_inertia_kgm2: 69000.0, cg_from_axle_m: 0.3)";
-const REAR_FRAME: &str =
-    "rear_frame: (mass_kg: 20000.0, yaw_inertia_kgm2: 53000.0, cg_from_axle_m: 0.5)";
-const FRONT_TYRE: &str =
-    "front_tyre: Fiala(cornering_stiffness_n_per_rad: 786000.0, nominal_load_n: 130500.0)";
-const REAR_TYRE: &str =
-    "rear_tyre: Fiala(cornering_stiffness_n_per_rad: 570000.0, nominal_load_n: 95100.0)";
+/// Sets the target speed (m/s).
+fn speed(f: &mut ScenarioFile, v_mps: f64) {
+    f.driver.speed = SpeedSpec::Constant(v_mps);
+}
+
+/// Sets the steering command to a turn of radius `r_m` (m).
+fn radius(f: &mut ScenarioFile, r_m: f64) {
+    f.driver.steering = SteeringFile::Radius(r_m);
+}
+
+/// An articulated geometry of l₁ (front axle to hinge) and l₂ (hinge to
+/// rear axle), in m.
+const fn articulated(l1_m: f64, l2_m: f64) -> Geometry {
+    Geometry::Articulated { l1_m, l2_m }
+}
+
+/// What mine_turn.ron lacks for an edit, as the report's error.
+fn lacks(what: &str) -> crate::Error {
+    crate::Error::BadInput(format!("mine_turn.ron has no {what}"))
+}
+
+/// Removes mine_turn.ron's first patch named `name`; an error if it has
+/// none (a renamed patch would otherwise stay on the ground unnoticed).
+fn remove_patch(f: &mut ScenarioFile, name: &str) -> Result<()> {
+    let patches = &mut f.terrain.patches;
+    let i = patches
+        .iter()
+        .position(|p| p.name == name)
+        .ok_or_else(|| lacks(&format!("patch named {name:?}")))?;
+    patches.remove(i);
+    Ok(())
+}
+
 /// Tramming: a 70 m radius (γ ≈ 3°, the articulation of driving along a
 /// drift) at 4 m/s on uniform wet concrete.
-const TRAM: &[(&str, &str)] = &[
-    ("steering: Radius(15.0)", "steering: Radius(70.0)"),
-    (GRAVEL, ""),
-    (MUD, ""),
-];
+fn tram(f: &mut ScenarioFile) -> Result<()> {
+    radius(f, 70.0);
+    remove_patch(f, "gravel")?;
+    remove_patch(f, "mud")
+}
+
+/// Rotating 17.5R25 wheels (r = 0.67 m, I = 70 kg·m², C_κ = 1.5 MN) with
+/// `differential` on both axles.
+fn wheels(f: &mut ScenarioFile, differential: Differential) {
+    let mut w = WheelsFile::new(70.0, 0.67, 1.5e6);
+    w.differential = differential;
+    f.vehicle.wheels = Some(w);
+}
+
+/// The mirrored machine: front and rear frames swapped with their tyres,
+/// so that it drives forward as the loader reverses; an error if the
+/// loader has not both frames (a swap of nothing would change nothing).
+fn mirror(f: &mut ScenarioFile) -> Result<()> {
+    let v = &mut f.vehicle;
+    if v.front_frame.is_none() || v.rear_frame.is_none() {
+        return Err(lacks("front and rear frame to mirror"));
+    }
+    std::mem::swap(&mut v.front_frame, &mut v.rear_frame);
+    std::mem::swap(&mut v.front_tyre, &mut v.rear_tyre);
+    Ok(())
+}
 
 /// The physics variants; the first is the base.
 const PHYSICS: &[Physics] = &[
-    Physics { name: "base", what: "mine_turn as committed: 4 m/s, R = 15 m, full bucket", edits: &[] },
-    Physics { name: "v2", what: "2 m/s", edits: &[(SPEED, "speed: Constant(2.0)")] },
-    Physics { name: "v1", what: "1 m/s (walking pace)", edits: &[(SPEED, "speed: Constant(1.0)")] },
-    Physics { name: "v0.5", what: "0.5 m/s", edits: &[(SPEED, "speed: Constant(0.5)")] },
+    Physics {
+        name: "base",
+        what: "mine_turn as committed: 4 m/s, R = 15 m, full bucket",
+        edit: |_| Ok(()),
+    },
+    Physics {
+        name: "v2",
+        what: "2 m/s",
+        edit: |f| {
+            speed(f, 2.0);
+            Ok(())
+        },
+    },
+    Physics {
+        name: "v1",
+        what: "1 m/s (walking pace)",
+        edit: |f| {
+            speed(f, 1.0);
+            Ok(())
+        },
+    },
+    Physics {
+        name: "v0.5",
+        what: "0.5 m/s",
+        edit: |f| {
+            speed(f, 0.5);
+            Ok(())
+        },
+    },
     Physics {
         name: "r8",
         what: "R = 8 m at 3 m/s",
-        edits: &[(SPEED, "speed: Constant(3.0)"), ("steering: Radius(15.0)", "steering: Radius(8.0)")],
+        edit: |f| {
+            speed(f, 3.0);
+            radius(f, 8.0);
+            Ok(())
+        },
     },
     Physics {
         name: "swing",
         what: "1 m/s, articulation swung ±20° (12°/s) about the 15 m turn's angle",
-        edits: &[
-            (SPEED, "speed: Constant(1.0)"),
-            (
-                "steering: Radius(15.0)",
-                "steering: ProfileDeg([(0.0, 14.0), (10.0, 14.0), (15.0, 34.0), (20.0, 14.0), (25.0, -6.0), (30.0, 14.0), (35.0, 34.0), (40.0, 14.0), (45.0, -6.0), (50.0, 14.0), (55.0, 34.0), (60.0, 14.0)])",
-            ),
-        ],
+        edit: |f| {
+            speed(f, 1.0);
+            f.driver.steering = SteeringFile::ProfileDeg(vec![
+                (0.0, 14.0),
+                (10.0, 14.0),
+                (15.0, 34.0),
+                (20.0, 14.0),
+                (25.0, -6.0),
+                (30.0, 14.0),
+                (35.0, 34.0),
+                (40.0, 14.0),
+                (45.0, -6.0),
+                (50.0, 14.0),
+                (55.0, 34.0),
+                (60.0, 14.0),
+            ]);
+            Ok(())
+        },
     },
     Physics {
         name: "relaxation",
         what: "tyre relaxation length 1.0 m, both axles",
-        edits: &[
-            ("nominal_load_n: 130500.0)", "nominal_load_n: 130500.0, relaxation_length_m: 1.0)"),
-            ("nominal_load_n: 95100.0)", "nominal_load_n: 95100.0, relaxation_length_m: 1.0)"),
-        ],
+        edit: |f| {
+            *f.vehicle.front_tyre.relaxation_length_m_mut() = 1.0;
+            *f.vehicle.rear_tyre.relaxation_length_m_mut() = 1.0;
+            Ok(())
+        },
     },
     Physics {
         name: "compliance",
         what: "articulation 10× softer (5e5 N·m/rad): frame compliance",
-        edits: &[("stiffness_nm_per_rad: 5.0e6", "stiffness_nm_per_rad: 5.0e5")],
+        edit: |f| {
+            f.vehicle.articulation.stiffness_nm_per_rad = 5.0e5;
+            Ok(())
+        },
     },
     Physics {
         name: "rough",
         what: "rough floor: μ and load ±20 % (1σ), ℓ = 2 m",
-        edits: &[(
-            "default_mu: 0.55, // wet concrete",
-            "default_mu: 0.55, rough_floor: (seed: 3, correlation_length_m: 2.0, mu_relative_std: 0.2, load_relative_std: 0.2),",
-        )],
+        edit: |f| {
+            let mut r = RoughFloorFile::new(2.0);
+            r.seed = 3;
+            r.mu_relative_std = 0.2;
+            r.load_relative_std = 0.2;
+            f.terrain.rough_floor = Some(r);
+            Ok(())
+        },
     },
     Physics {
         name: "slope",
         what: "the whole floor on a 5° grade with 3° cross-slope",
-        edits: &[(
-            "patches: [",
-            "patches: [\n            (name: \"slope\", mu: 0.55, x_m: 0.0, y_m: 0.0, shape: Rectangle(width_m: 200.0, height_m: 200.0), grade_deg: 5.0, cross_slope_deg: 3.0),",
-        )],
+        // First in the list: mine_turn.ron's own patches win where they lie.
+        edit: |f| {
+            let slope = PatchFile {
+                name: "slope".into(),
+                mu: 0.55,
+                x_m: 0.0,
+                y_m: 0.0,
+                angle_deg: 0.0,
+                shape: PatchShape::Rectangle {
+                    width_m: 200.0,
+                    height_m: 200.0,
+                },
+                grade_deg: 5.0,
+                cross_slope_deg: 3.0,
+                rolling_resistance: None,
+            };
+            f.terrain.patches.insert(0, slope);
+            Ok(())
+        },
     },
     Physics {
         name: "tram",
         what: "tramming: R = 70 m (γ ≈ 3°) at 4 m/s on uniform wet concrete",
-        edits: TRAM,
+        edit: tram,
     },
     Physics {
         name: "tram_open",
         what: "tramming with rotating wheels (17.5R25: r = 0.67 m, I = 70 kg·m², C_κ = 1.5 MN), open differentials",
-        edits: &[
-            ("steering: Radius(15.0)", "steering: Radius(70.0)"),
-            (GRAVEL, ""),
-            (MUD, ""),
-            (ROLLING, "rolling_resistance: 0.02,\n        wheels: (inertia_kgm2: 70.0, rolling_radius_m: 0.67, longitudinal_stiffness_n: 1.5e6, differential: Open),"),
-        ],
+        edit: |f| {
+            tram(f)?;
+            wheels(f, Differential::Open);
+            Ok(())
+        },
     },
     Physics {
         name: "tram_locked",
         what: "tramming with rotating wheels, both axles' differentials locked",
-        edits: &[
-            ("steering: Radius(15.0)", "steering: Radius(70.0)"),
-            (GRAVEL, ""),
-            (MUD, ""),
-            (ROLLING, "rolling_resistance: 0.02,\n        wheels: (inertia_kgm2: 70.0, rolling_radius_m: 0.67, longitudinal_stiffness_n: 1.5e6, differential: Locked),"),
-        ],
+        edit: |f| {
+            tram(f)?;
+            wheels(f, Differential::Locked);
+            Ok(())
+        },
     },
     Physics {
         name: "tram_reverse",
         what: "tramming in reverse at 4 m/s, as the mirrored machine driving forward: bucket frame and its tyres trailing",
-        edits: &[
-            ("steering: Radius(15.0)", "steering: Radius(70.0)"),
-            (GRAVEL, ""),
-            (MUD, ""),
-            (FRONT_FRAME, "MIRROR_FRAME"),
-            (REAR_FRAME, "front_frame: (mass_kg: 20000.0, yaw_inertia_kgm2: 53000.0, cg_from_axle_m: 0.5)"),
-            ("MIRROR_FRAME", "rear_frame: (mass_kg: 26000.0, yaw_inertia_kgm2: 69000.0, cg_from_axle_m: 0.3)"),
-            (FRONT_TYRE, "MIRROR_TYRE"),
-            (REAR_TYRE, "front_tyre: Fiala(cornering_stiffness_n_per_rad: 570000.0, nominal_load_n: 95100.0)"),
-            ("MIRROR_TYRE", "rear_tyre: Fiala(cornering_stiffness_n_per_rad: 786000.0, nominal_load_n: 130500.0)"),
-        ],
+        edit: |f| {
+            tram(f)?;
+            mirror(f)
+        },
     },
     Physics {
         name: "tram_reverse_locked",
         what: "tramming in reverse (the mirrored machine) with both differentials locked",
-        edits: &[
-            ("steering: Radius(15.0)", "steering: Radius(70.0)"),
-            (GRAVEL, ""),
-            (MUD, ""),
-            (FRONT_FRAME, "MIRROR_FRAME"),
-            (REAR_FRAME, "front_frame: (mass_kg: 20000.0, yaw_inertia_kgm2: 53000.0, cg_from_axle_m: 0.5)"),
-            ("MIRROR_FRAME", "rear_frame: (mass_kg: 26000.0, yaw_inertia_kgm2: 69000.0, cg_from_axle_m: 0.3)"),
-            (FRONT_TYRE, "MIRROR_TYRE"),
-            (REAR_TYRE, "front_tyre: Fiala(cornering_stiffness_n_per_rad: 570000.0, nominal_load_n: 95100.0)"),
-            ("MIRROR_TYRE", "rear_tyre: Fiala(cornering_stiffness_n_per_rad: 786000.0, nominal_load_n: 130500.0)"),
-            (ROLLING, "rolling_resistance: 0.02,\n        wheels: (inertia_kgm2: 70.0, rolling_radius_m: 0.67, longitudinal_stiffness_n: 1.5e6, differential: Locked),"),
-        ],
+        edit: |f| {
+            tram(f)?;
+            mirror(f)?;
+            wheels(f, Differential::Locked);
+            Ok(())
+        },
     },
     Physics {
         name: "tram_front_short",
         what: "tramming with unequal frames: l₁ = 1.4 m, l₂ = 2.2 m (hinge nearer the front axle)",
-        edits: &[
-            ("steering: Radius(15.0)", "steering: Radius(70.0)"),
-            (GRAVEL, ""),
-            (MUD, ""),
-            ("Articulated(l1_m: 1.8, l2_m: 1.8)", "Articulated(l1_m: 1.4, l2_m: 2.2)"),
-        ],
+        edit: |f| {
+            tram(f)?;
+            f.vehicle.geometry = articulated(1.4, 2.2);
+            Ok(())
+        },
     },
     Physics {
         name: "tram_front_long",
         what: "tramming with unequal frames: l₁ = 2.2 m, l₂ = 1.4 m (hinge nearer the rear axle)",
-        edits: &[
-            ("steering: Radius(15.0)", "steering: Radius(70.0)"),
-            (GRAVEL, ""),
-            (MUD, ""),
-            ("Articulated(l1_m: 1.8, l2_m: 1.8)", "Articulated(l1_m: 2.2, l2_m: 1.4)"),
-        ],
+        edit: |f| {
+            tram(f)?;
+            f.vehicle.geometry = articulated(2.2, 1.4);
+            Ok(())
+        },
     },
     Physics {
         name: "empty",
         what: "empty bucket: front frame 26 t → 18 t",
-        edits: &[(
-            "front_frame: (mass_kg: 26000.0, yaw_inertia_kgm2: 69000.0, cg_from_axle_m: 0.3)",
-            "front_frame: (mass_kg: 18000.0, yaw_inertia_kgm2: 48000.0, cg_from_axle_m: 0.5)",
-        )],
+        edit: |f| {
+            let frame = f
+                .vehicle
+                .front_frame
+                .as_mut()
+                .ok_or_else(|| lacks("front frame to empty"))?;
+            *frame = BodySpec {
+                mass_kg: 18000.0,
+                yaw_inertia_kgm2: 48000.0,
+                cg_from_axle_m: 0.5,
+            };
+            Ok(())
+        },
     },
 ];
 
-/// An estimator case: its group, name, physics variant and section, and
-/// a bias added to the heading of every pose fix (deg).
+/// An estimator case: its group, name, physics variant, its edit of the
+/// default sensors and filter, and a bias added to the heading of every
+/// pose fix (deg).
 struct Case {
     group: &'static str,
     name: &'static str,
     physics: &'static str,
-    estimator: &'static str,
+    estimator: fn(&mut EstimatorFile),
     heading_bias_deg: f64,
 }
 
@@ -208,7 +312,7 @@ const fn case(
     group: &'static str,
     name: &'static str,
     physics: &'static str,
-    estimator: &'static str,
+    estimator: fn(&mut EstimatorFile),
 ) -> Case {
     Case {
         group,
@@ -220,7 +324,7 @@ const fn case(
 }
 
 /// A tramming case with heading bias `b` (deg) on its fixes.
-const fn biased(name: &'static str, estimator: &'static str, b: f64) -> Case {
+const fn biased(name: &'static str, estimator: fn(&mut EstimatorFile), b: f64) -> Case {
     Case {
         group: "tramming",
         name,
@@ -232,280 +336,235 @@ const fn biased(name: &'static str, estimator: &'static str, b: f64) -> Case {
 
 /// Every case of the full report; the quick report keeps those marked in [`QUICK`].
 const CASES: &[Case] = &[
-    case("baseline", "noise only", "base", "()"),
-    case(
-        "articulation sensor",
-        "offset 0.5°",
-        "base",
-        "(steering: (offset_deg: 0.5))",
-    ),
-    case(
-        "articulation sensor",
-        "offset 1°",
-        "base",
-        "(steering: (offset_deg: 1.0))",
-    ),
-    case(
-        "articulation sensor",
-        "offset 2°",
-        "base",
-        "(steering: (offset_deg: 2.0))",
-    ),
-    case(
-        "articulation sensor",
-        "gain −10 %",
-        "base",
-        "(steering: (gain_error: -0.1))",
-    ),
-    case(
-        "articulation sensor",
-        "gain +10 %",
-        "base",
-        "(steering: (gain_error: 0.1))",
-    ),
-    case(
-        "articulation sensor",
-        "quantised 1°",
-        "base",
-        "(steering: (resolution_deg: 1.0))",
-    ),
-    case(
-        "odometry",
-        "scale −5 %",
-        "base",
-        "(odometry: (scale_error: -0.05))",
-    ),
-    case(
-        "odometry",
-        "scale +5 %",
-        "base",
-        "(odometry: (scale_error: 0.05))",
-    ),
+    case("baseline", "noise only", "base", |_| {}),
+    case("articulation sensor", "offset 0.5°", "base", |e| {
+        e.steering.offset_deg = 0.5
+    }),
+    case("articulation sensor", "offset 1°", "base", |e| {
+        e.steering.offset_deg = 1.0
+    }),
+    case("articulation sensor", "offset 2°", "base", |e| {
+        e.steering.offset_deg = 2.0
+    }),
+    case("articulation sensor", "gain −10 %", "base", |e| {
+        e.steering.gain_error = -0.1
+    }),
+    case("articulation sensor", "gain +10 %", "base", |e| {
+        e.steering.gain_error = 0.1
+    }),
+    case("articulation sensor", "quantised 1°", "base", |e| {
+        e.steering.resolution_deg = 1.0
+    }),
+    case("odometry", "scale −5 %", "base", |e| {
+        e.odometry.scale_error = -0.05
+    }),
+    case("odometry", "scale +5 %", "base", |e| {
+        e.odometry.scale_error = 0.05
+    }),
     case(
         "hinge position",
         "model l₁/l₂ = 1.5/2.1 m",
         "base",
-        "(model_geometry: Some(Articulated(l1_m: 1.5, l2_m: 2.1)))",
+        |e| e.model_geometry = Some(articulated(1.5, 2.1)),
     ),
     case(
         "hinge position",
         "model l₁/l₂ = 2.1/1.5 m",
         "base",
-        "(model_geometry: Some(Articulated(l1_m: 2.1, l2_m: 1.5)))",
+        |e| e.model_geometry = Some(articulated(2.1, 1.5)),
     ),
     case(
         "fix reference point",
         "fix 1 m behind the rear axle",
         "base",
-        "(pose_fix: (offset_m: -1.0))",
+        |e| e.pose_fix.offset_m = -1.0,
     ),
     case(
         "fix reference point",
         "fix 2.4 m behind the rear axle",
         "base",
-        "(pose_fix: (offset_m: -2.4))",
+        |e| e.pose_fix.offset_m = -2.4,
     ),
     case(
         "fix reference point",
         "fix at the hinge (1.8 m ahead)",
         "base",
-        "(pose_fix: (offset_m: 1.8))",
+        |e| e.pose_fix.offset_m = 1.8,
     ),
-    case(
-        "fix timing",
-        "latency 0.3 s",
-        "base",
-        "(pose_fix: (latency_s: 0.3))",
-    ),
-    case(
-        "tuning",
-        "q_s 0.01°/√s (ratio 0.14)",
-        "base",
-        "(tuning: (slip_walk_degps: 0.01))",
-    ),
-    case(
-        "tuning",
-        "q_s 0.03°/√s (ratio 0.43)",
-        "base",
-        "(tuning: (slip_walk_degps: 0.03))",
-    ),
-    case(
-        "tuning",
-        "q_s 0.2°/√s (ratio 2.9)",
-        "base",
-        "(tuning: (slip_walk_degps: 0.2))",
-    ),
-    case(
-        "tuning",
-        "q_s 0.7°/√s (ratio 10)",
-        "base",
-        "(tuning: (slip_walk_degps: 0.7))",
-    ),
-    case(
-        "tuning",
-        "q_s 7°/√s (ratio 100)",
-        "base",
-        "(tuning: (slip_walk_degps: 7.0))",
-    ),
-    case(
-        "tuning",
-        "gyro 0.05°/s added",
-        "base",
-        "(gyro: Some((sigma_degps: 0.05)))",
-    ),
-    case("speed", "2 m/s", "v2", "()"),
-    case("speed", "1 m/s", "v1", "()"),
-    case("speed", "0.5 m/s", "v0.5", "()"),
+    case("fix timing", "latency 0.3 s", "base", |e| {
+        e.pose_fix.latency_s = 0.3
+    }),
+    case("tuning", "q_s 0.01°/√s (ratio 0.14)", "base", |e| {
+        e.tuning.slip_walk_degps = 0.01
+    }),
+    case("tuning", "q_s 0.03°/√s (ratio 0.43)", "base", |e| {
+        e.tuning.slip_walk_degps = 0.03
+    }),
+    case("tuning", "q_s 0.2°/√s (ratio 2.9)", "base", |e| {
+        e.tuning.slip_walk_degps = 0.2
+    }),
+    case("tuning", "q_s 0.7°/√s (ratio 10)", "base", |e| {
+        e.tuning.slip_walk_degps = 0.7
+    }),
+    case("tuning", "q_s 7°/√s (ratio 100)", "base", |e| {
+        e.tuning.slip_walk_degps = 7.0
+    }),
+    case("tuning", "gyro 0.05°/s added", "base", |e| {
+        e.gyro = Some(GyroFile {
+            sigma_degps: 0.05,
+            bias_degps: 0.0,
+        })
+    }),
+    case("speed", "2 m/s", "v2", |_| {}),
+    case("speed", "1 m/s", "v1", |_| {}),
+    case("speed", "0.5 m/s", "v0.5", |_| {}),
     case(
         "low-speed articulation",
         "1 m/s, frames swinging ±20°",
         "swing",
-        "()",
+        |_| {},
     ),
     case(
         "low-speed articulation",
         "1 m/s, swinging, latency 0.3 s",
         "swing",
-        "(pose_fix: (latency_s: 0.3))",
+        |e| e.pose_fix.latency_s = 0.3,
     ),
-    case("tyre relaxation", "σ = 1 m", "relaxation", "()"),
+    case("tyre relaxation", "σ = 1 m", "relaxation", |_| {}),
     case(
         "frame compliance",
         "articulation 10× softer",
         "compliance",
-        "()",
+        |_| {},
     ),
-    case("floor", "rough ±20 %", "rough", "()"),
-    case("floor", "5° grade, 3° cross-slope", "slope", "()"),
-    case("load", "empty bucket", "empty", "()"),
-    case(
-        "combined",
-        "1 m/s, offset 1°",
-        "v1",
-        "(steering: (offset_deg: 1.0))",
-    ),
-    case(
-        "combined",
-        "1 m/s, fix 2.4 m behind",
-        "v1",
-        "(pose_fix: (offset_m: -2.4))",
-    ),
+    case("floor", "rough ±20 %", "rough", |_| {}),
+    case("floor", "5° grade, 3° cross-slope", "slope", |_| {}),
+    case("load", "empty bucket", "empty", |_| {}),
+    case("combined", "1 m/s, offset 1°", "v1", |e| {
+        e.steering.offset_deg = 1.0
+    }),
+    case("combined", "1 m/s, fix 2.4 m behind", "v1", |e| {
+        e.pose_fix.offset_m = -2.4
+    }),
     case(
         "combined",
         "1 m/s, fix 2.4 m behind, offset 1°",
         "v1",
-        "(pose_fix: (offset_m: -2.4), steering: (offset_deg: 1.0))",
+        |e| {
+            e.pose_fix.offset_m = -2.4;
+            e.steering.offset_deg = 1.0;
+        },
     ),
     case(
         "combined",
         "4 m/s, fix 2.4 m behind, gain +10 %",
         "base",
-        "(pose_fix: (offset_m: -2.4), steering: (gain_error: 0.1))",
+        |e| {
+            e.pose_fix.offset_m = -2.4;
+            e.steering.gain_error = 0.1;
+        },
     ),
     case(
         "combined",
         "4 m/s, fix 1.3 m behind, gain −33 %",
         "base",
-        "(pose_fix: (offset_m: -1.3), steering: (gain_error: -0.33))",
+        |e| {
+            e.pose_fix.offset_m = -1.3;
+            e.steering.gain_error = -0.33;
+        },
     ),
     case(
         "combined",
         "4 m/s, fix 2.0 m behind, model l₁ = l₂ = 2.7 m",
         "base",
-        "(pose_fix: (offset_m: -2.0), model_geometry: Some(Articulated(l1_m: 2.7, l2_m: 2.7)))",
+        |e| {
+            e.pose_fix.offset_m = -2.0;
+            e.model_geometry = Some(articulated(2.7, 2.7));
+        },
     ),
     case(
         "combined",
         "1 m/s, fix 2.3 m behind, model l₁ = l₂ = 2.7 m",
         "v1",
-        "(pose_fix: (offset_m: -2.3), model_geometry: Some(Articulated(l1_m: 2.7, l2_m: 2.7)))",
+        |e| {
+            e.pose_fix.offset_m = -2.3;
+            e.model_geometry = Some(articulated(2.7, 2.7));
+        },
     ),
     case(
         "combined",
         "4 m/s, fix 0.5 m behind, odometry −33 %",
         "base",
-        "(pose_fix: (offset_m: -0.5), odometry: (scale_error: -0.33))",
+        |e| {
+            e.pose_fix.offset_m = -0.5;
+            e.odometry.scale_error = -0.33;
+        },
     ),
     case(
         "fix reference point",
         "fix 2.4 m behind, R = 8 m",
         "r8",
-        "(pose_fix: (offset_m: -2.4))",
+        |e| e.pose_fix.offset_m = -2.4,
     ),
     case(
         "model length",
         "model l₁ = l₂ = 2.7 m (1.5×)",
         "base",
-        "(model_geometry: Some(Articulated(l1_m: 2.7, l2_m: 2.7)))",
+        |e| e.model_geometry = Some(articulated(2.7, 2.7)),
     ),
-    case("tramming", "tramming, noise only", "tram", "()"),
-    case(
-        "tramming",
-        "tramming, offset −1°",
-        "tram",
-        "(steering: (offset_deg: -1.0))",
-    ),
-    case(
-        "tramming",
-        "tramming, offset −1.5°",
-        "tram",
-        "(steering: (offset_deg: -1.5))",
-    ),
-    case(
-        "tramming",
-        "tramming, offset −2°",
-        "tram",
-        "(steering: (offset_deg: -2.0))",
-    ),
-    case(
-        "tramming",
-        "tramming, offset +1.5°",
-        "tram",
-        "(steering: (offset_deg: 1.5))",
-    ),
-    case(
-        "tramming",
-        "tramming, offset +2°",
-        "tram",
-        "(steering: (offset_deg: 2.0))",
-    ),
-    biased("tramming, heading bias 1°", "()", 1.0),
-    biased("tramming, heading bias 2°", "()", 2.0),
+    case("tramming", "tramming, noise only", "tram", |_| {}),
+    case("tramming", "tramming, offset −1°", "tram", |e| {
+        e.steering.offset_deg = -1.0
+    }),
+    case("tramming", "tramming, offset −1.5°", "tram", |e| {
+        e.steering.offset_deg = -1.5
+    }),
+    case("tramming", "tramming, offset −2°", "tram", |e| {
+        e.steering.offset_deg = -2.0
+    }),
+    case("tramming", "tramming, offset +1.5°", "tram", |e| {
+        e.steering.offset_deg = 1.5
+    }),
+    case("tramming", "tramming, offset +2°", "tram", |e| {
+        e.steering.offset_deg = 2.0
+    }),
+    biased("tramming, heading bias 1°", |_| {}, 1.0),
+    biased("tramming, heading bias 2°", |_| {}, 2.0),
     biased(
         "tramming, offset −1°, heading bias 1.1°",
-        "(steering: (offset_deg: -1.0))",
+        |e| e.steering.offset_deg = -1.0,
         1.1,
     ),
     case(
         "tramming",
         "tramming, wheels, open differentials",
         "tram_open",
-        "()",
+        |_| {},
     ),
     case(
         "tramming",
         "tramming, wheels, locked differentials",
         "tram_locked",
-        "()",
+        |_| {},
     ),
-    case("tramming", "tramming in reverse", "tram_reverse", "()"),
+    case("tramming", "tramming in reverse", "tram_reverse", |_| {}),
     case(
         "tramming",
         "tramming in reverse, locked differentials",
         "tram_reverse_locked",
-        "()",
+        |_| {},
     ),
     case(
         "tramming",
         "tramming, l₁/l₂ = 1.4/2.2 m",
         "tram_front_short",
-        "()",
+        |_| {},
     ),
     case(
         "tramming",
         "tramming, l₁/l₂ = 2.2/1.4 m",
         "tram_front_long",
-        "()",
+        |_| {},
     ),
 ];
 
@@ -551,35 +610,22 @@ impl Row {
     }
 }
 
-/// mine_turn.ron with a physics variant's edits and, if given, an
-/// `estimator` section; an error names an edit whose text the file does
-/// not hold (a changed mine_turn.ron would otherwise drop the variant
-/// silently).
-fn scenario_text(base: &str, p: &Physics, estimator: Option<&str>) -> Result<String> {
-    let mut t = base.to_string();
-    for (a, b) in p.edits {
-        if !t.contains(a) {
-            return Err(crate::Error::BadInput(format!(
-                "lhd_slip: variant {} edits {a:?}, which mine_turn.ron does not contain",
-                p.name
-            )));
-        }
-        t = t.replacen(a, b, 1);
+/// mine_turn.ron's file `base` with physics variant `p`'s edit and, if
+/// given, the `estimator` section, checked.
+fn variant(base: &ScenarioFile, p: &Physics, estimator: Option<EstimatorFile>) -> Result<Scenario> {
+    let mut f = base.clone();
+    (p.edit)(&mut f).map_err(|e| e.context(format!("lhd_slip: variant {}", p.name)))?;
+    if estimator.is_some() {
+        f.estimator = estimator;
     }
-    Ok(match estimator {
-        Some(e) => t.replacen(
-            "analysis: (steady_after_s: 10.0),",
-            &format!("analysis: (steady_after_s: 10.0),\n    estimator: {e},"),
-            1,
-        ),
-        None => t,
-    })
+    Ok(Scenario::from_file(f)?)
 }
 
 /// Builds the report from `scenarios_dir/mine_turn.ron`.
 pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
-    let path = scenarios_dir.join("mine_turn.ron");
-    let base = std::fs::read_to_string(&path).at(&path)?;
+    let base = crate::scenario::load(&scenarios_dir.join("mine_turn.ron"))?
+        .file()
+        .clone();
     let cases: Vec<&Case> = CASES
         .iter()
         .filter(|c| size == Size::Full || QUICK.contains(&c.name))
@@ -592,8 +638,7 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let runs: Vec<(&str, crate::pipeline::Outcome)> = physics
         .par_iter()
         .map(|p| -> Result<_> {
-            let s = crate::scenario::parse(&scenario_text(&base, p, None)?)
-                .map_err(|e| crate::Error::from(e).context(p.name))?;
+            let s = variant(&base, p, None).map_err(|e| e.context(p.name))?;
             let trace =
                 simulate(&s).map_err(|e| crate::Error::Diverged(e.error).context(p.name))?;
             let o = analyse_trace(&s, trace).map_err(|e| crate::Error::from(e).context(p.name))?;
@@ -613,10 +658,10 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
                 .find(|p| p.name == case.physics)
                 .expect("listed");
             let (_, o) = runs.iter().find(|(n, _)| *n == case.physics).expect("run");
-            let sc = crate::scenario::parse(&scenario_text(&base, p, Some(case.estimator))?)
-                .map_err(|e| crate::Error::from(e).context(case.name))?
-                .edited(|f| f.estimator.as_mut().expect("a section").seed = seed)
-                .map_err(|e| crate::Error::from(e).context(case.name))?;
+            let mut e = EstimatorFile::default();
+            (case.estimator)(&mut e);
+            e.seed = seed;
+            let sc = variant(&base, p, Some(e)).map_err(|e| e.context(case.name))?;
             // A heading bias b on the fixes: the filter reads θ + b where
             // the trace has θ (its truth, and with it NEES, moves too).
             let est = if case.heading_bias_deg == 0.0 {
@@ -1250,4 +1295,46 @@ fn findings(
         cases,
         tables,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mine_turn() -> ScenarioFile {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/mine_turn.ron");
+        crate::scenario::load(&path).unwrap().file().clone()
+    }
+
+    /// Every physics variant applies to mine_turn.ron and passes the
+    /// scenario checks, and every case names a listed variant.
+    #[test]
+    fn every_variant_edits_mine_turn_into_a_valid_scenario() {
+        let base = mine_turn();
+        for p in PHYSICS {
+            variant(&base, p, None).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        }
+        for c in CASES {
+            assert!(PHYSICS.iter().any(|p| p.name == c.physics), "{}", c.name);
+        }
+    }
+
+    /// An edit of a part mine_turn.ron does not have fails and names it,
+    /// rather than leaving the variant equal to the base.
+    #[test]
+    fn an_edit_of_a_missing_part_fails_loudly() {
+        let mut f = mine_turn();
+        let e = remove_patch(&mut f, "ice").unwrap_err().to_string();
+        assert!(e.contains("no patch named \"ice\""), "{e}");
+        f.vehicle.rear_frame = None;
+        assert!(mirror(&mut f).is_err());
+        let mut f = mine_turn();
+        f.terrain.patches.clear();
+        let tram = PHYSICS.iter().find(|p| p.name == "tram").unwrap();
+        let e = variant(&f, tram, None).unwrap_err().to_string();
+        assert!(
+            e.contains("variant tram") && e.contains("\"gravel\""),
+            "{e}"
+        );
+    }
 }
