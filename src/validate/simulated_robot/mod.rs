@@ -651,20 +651,10 @@ pub fn render(f: &Findings) -> Result<String> {
             "k_beta_spread_pct",
             format!("{:.0}", 100.0 * p.k_beta_spread_over_gamma),
         )
-        .set(
-            "k_beta_slowest",
-            format!(
-                "{:.3} at {:.2} m/s",
-                p.k_beta_slowest[0], p.k_beta_slowest[1]
-            ),
-        )
-        .set(
-            "k_beta_fastest",
-            format!(
-                "{:.3} at {:.2} m/s",
-                p.k_beta_fastest[0], p.k_beta_fastest[1]
-            ),
-        )
+        .set("k_beta_slowest", format!("{:.3}", p.k_beta_slowest[0]))
+        .set("v_slowest_mps", format!("{:.2}", p.k_beta_slowest[1]))
+        .set("k_beta_fastest", format!("{:.3}", p.k_beta_fastest[0]))
+        .set("v_fastest_mps", format!("{:.2}", p.k_beta_fastest[1]))
         .set("per0_span", span(rows.iter().map(|r| r.per0), 3))
         .set("per0_se_span", span(rows.iter().map(|r| r.per0_se), 3))
         .set("slowest_g", format!("{:.4}", k.slowest_lat_accel_g))
@@ -718,19 +708,17 @@ pub fn render(f: &Findings) -> Result<String> {
         "per_slope_span",
         span(rows.iter().map(|r| r.per_per_mps), 3),
     );
-    let pred = |split: usize| {
-        f.predictors.get(split).map_or(String::new(), |s| {
-            format!(
-                "{}: mean |ΔPER| fixed percentages {:.3} (max {:.3}), compliance {:.3} ({:.3}), speed-dependent percentages {:.3} ({:.3})",
-                s.split,
-                s.scores[0].mean_abs_per_error, s.scores[0].max_abs_per_error,
-                s.scores[1].mean_abs_per_error, s.scores[1].max_abs_per_error,
-                s.scores[2].mean_abs_per_error, s.scores[2].max_abs_per_error
-            )
-        })
-    };
-    fill.insert("predictors_speed", pred(0));
-    fill.insert("predictors_angle", pred(1));
+    // The two splits' scores, in the order of `steady::predictors`; a
+    // split or a predictor missing leaves its placeholders without a value
+    // and the render fails.
+    for (split, s) in ["speed", "angle"].into_iter().zip(&f.predictors) {
+        fill.insert(&format!("{split}_split"), s.split);
+        for (kind, p) in ["fixed", "compliance", "linear"].into_iter().zip(&s.scores) {
+            let at = |x: &str| format!("{split}_{kind}{x}");
+            fill.insert(&at(""), format!("{:.3}", p.mean_abs_per_error));
+            fill.insert(&at("_max"), format!("{:.3}", p.max_abs_per_error));
+        }
+    }
     fill = render_families(fill, f);
     fill = render_damping(fill, f);
     fill = render_slaloms(fill, f);
