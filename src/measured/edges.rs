@@ -11,7 +11,11 @@
 use std::collections::VecDeque;
 
 /// Items stamped with their log sample's time (s), released once they are
-/// known to lie at least `edge_s` inside both ends of the log.
+/// known to lie at least `edge_s` inside both ends of the log. The times
+/// must be finite and increasing, as the log reader makes them
+/// ([`crate::log::for_each_sample`]); out of order, a sample would be
+/// released by a later one that an end filter over the whole log would
+/// not have kept.
 #[derive(Debug, Clone)]
 pub(crate) struct InsideEdges<T> {
     edge_s: f64,
@@ -53,6 +57,7 @@ impl<T> InsideEdges<T> {
     /// The log has a sample at `t_s`: the items `edge_s` or more before it
     /// go to `each`.
     pub fn seen(&mut self, t_s: f64, each: impl FnMut(T)) {
+        debug_assert!(t_s.is_finite(), "a log sample's time is finite");
         if !self.ended {
             self.until_s = self.until_s.max(t_s - self.edge_s);
             self.release(each);
@@ -79,8 +84,9 @@ impl<T> InsideEdges<T> {
     }
 }
 
-/// The items of a whole log (`(time s, item)` in log order) that lie at
-/// least `edge_s` inside both its ends, to `each` in log order.
+/// The items of a whole log (`(time s, item)` in log order, the times
+/// finite and increasing as [`InsideEdges`] needs) that lie at least
+/// `edge_s` inside both its ends, to `each` in log order.
 pub(crate) fn each_inside<T>(
     items: impl IntoIterator<Item = (f64, T)>,
     edge_s: f64,

@@ -388,9 +388,9 @@ impl Vehicle {
         ) = (self.bodies.joint, self.spec.bodies)
         {
             // Only when the target moved: rapier takes a joint borrowed
-            // mutably as changed and rebuilds its solver's joint
-            // constraints at the next step (setting the same target
-            // again changes nothing else).
+            // mutably as changed, and relinks it in its islands and wakes
+            // its bodies at the next step (setting the same target again
+            // changes nothing else).
             if self.motor_gamma_rad != self.gamma_rad {
                 self.motor_gamma_rad = self.gamma_rad;
                 if let Some(joint) = joints.get_mut(j, true) {

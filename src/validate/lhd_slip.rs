@@ -64,6 +64,44 @@ fn lacks(what: &str) -> crate::Error {
     crate::Error::BadInput(format!("mine_turn.ron has no {what}"))
 }
 
+/// What the variants' descriptions say of the base machine (`what`: 4 m/s
+/// on R = 15 m over wet concrete of μ 0.55, a 26 t front frame, l₁ = l₂ =
+/// 1.8 m, a 5e6 N·m/rad articulation): an error naming the first that
+/// mine_turn.ron no longer holds, so that an edited base cannot leave a
+/// description silently wrong.
+fn premises(f: &ScenarioFile) -> Result<()> {
+    let v = &f.vehicle;
+    let checks = [
+        (
+            "speed Constant(4.0)",
+            matches!(f.driver.speed, SpeedSpec::Constant(x) if x == 4.0),
+        ),
+        (
+            "steering Radius(15.0)",
+            matches!(f.driver.steering, SteeringFile::Radius(r) if r == 15.0),
+        ),
+        ("terrain.default_mu 0.55", f.terrain.default_mu == 0.55),
+        (
+            "geometry Articulated(l1_m: 1.8, l2_m: 1.8)",
+            matches!(v.geometry, Geometry::Articulated { l1_m, l2_m } if l1_m == 1.8 && l2_m == 1.8),
+        ),
+        (
+            "front_frame of 26000 kg",
+            v.front_frame.as_ref().is_some_and(|b| b.mass_kg == 26000.0),
+        ),
+        (
+            "articulation stiffness 5.0e6 N·m/rad",
+            v.articulation.stiffness_nm_per_rad == 5.0e6,
+        ),
+    ];
+    match checks.iter().find(|(_, holds)| !holds) {
+        Some((what, _)) => Err(lacks(&format!(
+            "{what}, which lhd_slip's variants describe"
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Removes mine_turn.ron's first patch named `name`; an error if it has
 /// none (a renamed patch would otherwise stay on the ground unnoticed).
 fn remove_patch(f: &mut ScenarioFile, name: &str) -> Result<()> {
@@ -626,6 +664,7 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let base = crate::scenario::load(&scenarios_dir.join("mine_turn.ron"))?
         .file()
         .clone();
+    premises(&base)?;
     let cases: Vec<&Case> = CASES
         .iter()
         .filter(|c| size == Size::Full || QUICK.contains(&c.name))
@@ -638,7 +677,7 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
     let runs: Vec<(&str, crate::pipeline::Outcome)> = physics
         .par_iter()
         .map(|p| -> Result<_> {
-            let s = variant(&base, p, None).map_err(|e| e.context(p.name))?;
+            let s = variant(&base, p, None)?;
             let trace =
                 simulate(&s).map_err(|e| crate::Error::Diverged(e.error).context(p.name))?;
             let o = analyse_trace(&s, trace).map_err(|e| crate::Error::from(e).context(p.name))?;
@@ -658,10 +697,10 @@ pub fn report(scenarios_dir: &Path, size: Size) -> Result<Report> {
                 .find(|p| p.name == case.physics)
                 .expect("listed");
             let (_, o) = runs.iter().find(|(n, _)| *n == case.physics).expect("run");
-            let mut e = EstimatorFile::default();
-            (case.estimator)(&mut e);
-            e.seed = seed;
-            let sc = variant(&base, p, Some(e)).map_err(|e| e.context(case.name))?;
+            let mut file = EstimatorFile::default();
+            (case.estimator)(&mut file);
+            file.seed = seed;
+            let sc = variant(&base, p, Some(file)).map_err(|e| e.context(case.name))?;
             // A heading bias b on the fixes: the filter reads θ + b where
             // the trace has θ (its truth, and with it NEES, moves too).
             let est = if case.heading_bias_deg == 0.0 {
@@ -1336,5 +1375,17 @@ mod tests {
             e.contains("variant tram") && e.contains("\"gravel\""),
             "{e}"
         );
+    }
+
+    /// A base that no longer holds what the variants' descriptions state
+    /// is refused, naming the premise; mine_turn.ron as committed holds
+    /// them all.
+    #[test]
+    fn a_base_unlike_the_descriptions_is_refused() {
+        let mut f = mine_turn();
+        premises(&f).unwrap();
+        speed(&mut f, 3.0);
+        let e = premises(&f).unwrap_err().to_string();
+        assert!(e.contains("speed Constant(4.0)"), "{e}");
     }
 }
