@@ -205,6 +205,45 @@ fn candidates_that_fail_the_check_are_refused() {
         .success();
 }
 
+/// A free field that cannot be set in the base scenario is refused with
+/// exit code 2, located in the calibration file at that free parameter's
+/// `field` (line 5 below), not in the scenario whose text was searched.
+#[test]
+fn an_unsettable_free_field_is_located_in_the_calibration_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_turn_ackermann.ron"),
+        d.join("base.ron"),
+    )
+    .unwrap();
+    std::fs::write(d.join("spec.ron"), spec(2.0, 1.0)).unwrap();
+    std::fs::write(
+        d.join("calib.ron"),
+        "Calibration(
+    scenario: \"base.ron\",
+    free: [
+        (field: \"vehicle.rear_tyre.cornering_stiffness_n_per_rad\", min: 2000.0, max: 20000.0),
+        (field: \"vehicle.no-such\", min: 1.0, max: 2.0),
+    ],
+)
+",
+    )
+    .unwrap();
+    let out = cosim()
+        .arg("calibrate")
+        .arg(d.join("calib.ron"))
+        .arg("--logs")
+        .arg(d.join("no_log.csv"))
+        .arg("--spec")
+        .arg(d.join("spec.ron"))
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(stderr.contains("calib.ron:5:"), "{stderr}");
+    assert!(stderr.contains("free[1].field"), "{stderr}");
+}
+
 /// A wheel collider's vehicle (the Hunter SE's size, no wheel spin) with
 /// friction-curve tyres read as a slip *velocity*, front extremum slip
 /// 0.3 m/s and rear 0.12 m/s (the values 3 and 1 of the simulator's
