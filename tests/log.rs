@@ -340,36 +340,18 @@ fn long_log(small: usize, large: usize, slack_kb: u64) {
             );
         }
         std::fs::write(&log, text).unwrap();
-        let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("cosim"))
+        let mut log_cmd = std::process::Command::new(assert_cmd::cargo::cargo_bin("cosim"));
+        log_cmd
             .arg("log")
             .arg(&log)
             .arg("--spec")
             .arg(&spec_path)
             .arg("-o")
-            .arg(dir.path().join("out"))
-            .stdout(std::process::Stdio::null())
-            .spawn()
-            .unwrap();
-        let status_path = format!("/proc/{}/status", child.id());
-        let mut peak = 0u64;
-        loop {
-            if let Ok(t) = std::fs::read_to_string(&status_path) {
-                if let Some(kb) = t
-                    .lines()
-                    .find(|l| l.starts_with("VmRSS:"))
-                    .and_then(|l| l.split_whitespace().nth(1))
-                    .and_then(|v| v.parse::<u64>().ok())
-                {
-                    peak = peak.max(kb);
-                }
-            }
-            if let Some(s) = child.try_wait().unwrap() {
-                assert!(s.success());
-                break;
-            }
-            std::thread::sleep(std::time::Duration::from_millis(10));
-        }
-        peaks.push(peak);
+            .arg(dir.path().join("out"));
+        peaks.push(common::peak_rss_kb(
+            log_cmd,
+            std::time::Duration::from_millis(10),
+        ));
     }
     eprintln!(
         "peak RSS: {} kB at {small} rows, {} kB at {large} rows",

@@ -10,7 +10,7 @@ use std::process::Command;
 fn run_and_watch(file: &Path, out: &Path) -> (u64, String) {
     let mut run = Command::new(assert_cmd::cargo::cargo_bin("cosim"));
     run.arg("run").arg(file).arg("-o").arg(out);
-    let peak = crate::common::peak_rss_kb(run);
+    let peak = crate::common::peak_rss_kb(run, std::time::Duration::from_millis(20));
     let name = file.file_stem().unwrap().to_str().unwrap();
     (
         peak,

@@ -38,7 +38,7 @@ fn predict_peak_kb(dir: &Path, rows: usize) -> u64 {
         .arg("3")
         .arg("-o")
         .arg(dir.join(format!("out_{rows}")));
-    common::peak_rss_kb(predict)
+    common::peak_rss_kb(predict, std::time::Duration::from_millis(20))
 }
 
 /// A 10⁶-row log (11.1 h at 25 Hz) through `cosim predict` with horizons
@@ -53,12 +53,7 @@ fn predict_memory_is_flat_in_the_log_length() {
     let dir = tempfile::tempdir().unwrap();
     let short = predict_peak_kb(dir.path(), 10_000);
     let long = predict_peak_kb(dir.path(), 1_000_000);
-    eprintln!("peak RSS of cosim predict: {short} kB (10⁴ rows), {long} kB (10⁶ rows)");
-    assert!(long < 100 * 1024, "10⁶ rows took {long} kB");
-    assert!(
-        long < short + 8 * 1024,
-        "memory grows with the log: {short} kB for 10⁴ rows, {long} kB for 10⁶"
-    );
+    assert_flat("predict", short, long);
 }
 
 /// `cosim calibrate` of the Hunter SE's steering gain on a `rows`-row
@@ -84,7 +79,7 @@ fn calibrate_peak_kb(dir: &Path, rows: usize) -> u64 {
         .arg("-q")
         .arg("-o")
         .arg(dir.join(format!("calibrated_{rows}")));
-    common::peak_rss_kb(calibrate)
+    common::peak_rss_kb(calibrate, std::time::Duration::from_millis(20))
 }
 
 /// As [`predict_memory_is_flat_in_the_log_length`] for `cosim calibrate`:
@@ -97,10 +92,16 @@ fn calibrate_memory_is_flat_in_the_log_length() {
     let dir = tempfile::tempdir().unwrap();
     let short = calibrate_peak_kb(dir.path(), 10_000);
     let long = calibrate_peak_kb(dir.path(), 1_000_000);
-    eprintln!("peak RSS of cosim calibrate: {short} kB (10⁴ rows), {long} kB (10⁶ rows)");
-    assert!(long < 100 * 1024, "10⁶ rows took {long} kB");
+    assert_flat("calibrate", short, long);
+}
+
+/// The memory tests' bound: a 10⁶-row log's peak (`long_kb`) under 100 MB
+/// and within 8 MB of a 10⁴-row log's (`short_kb`), printed first.
+fn assert_flat(command: &str, short_kb: u64, long_kb: u64) {
+    eprintln!("peak RSS of cosim {command}: {short_kb} kB (10⁴ rows), {long_kb} kB (10⁶ rows)");
+    assert!(long_kb < 100 * 1024, "10⁶ rows took {long_kb} kB");
     assert!(
-        long < short + 8 * 1024,
-        "memory grows with the log: {short} kB for 10⁴ rows, {long} kB for 10⁶"
+        long_kb < short_kb + 8 * 1024,
+        "memory grows with the log: {short_kb} kB for 10⁴ rows, {long_kb} kB for 10⁶"
     );
 }

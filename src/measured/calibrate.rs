@@ -159,18 +159,15 @@ pub struct Calibration {
 
 /// Reads and checks a calibration file and the spec it applies to.
 pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
-    let located =
-        |line, col, message: String| Error::Scenario(ScenarioError::at(path, line, col, message));
     let text = crate::scenario::read_text(path, "calibration file")?;
     let file: CalibrationFile = crate::scenario::from_ron(&text, path)?;
-    let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(&text).find(p);
     check_file(path, &text, &file)?;
     let scenario_path = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
     let scenario_text = crate::scenario::read_text(&scenario_path, "scenario").map_err(|e| {
-        let p = pos("scenario");
-        located(
-            p.line,
-            p.col,
+        refusal_at(
+            path,
+            &text,
+            "scenario",
             format!("scenario {}: {}", scenario_path.display(), e.message),
         )
     })?;
@@ -186,13 +183,17 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
     // refusal names the free parameter, in the calibration file.
     let start = c.start();
     for (i, f) in c.file.free.iter().enumerate() {
-        let (text, field) = match f.field.strip_prefix("log.") {
+        let (edited, field) = match f.field.strip_prefix("log.") {
             Some(p) => (&c.spec_text, p),
             None => (&c.scenario_text, f.field.as_str()),
         };
-        if let Err(e) = set_field(text, field, &format!("{:?}", start[i])) {
-            let p = pos(&format!("free[{i}].field"));
-            return Err(located(p.line, p.col, format!("free[{i}].field: {}", e.0)));
+        if let Err(e) = set_field(edited, field, &format!("{:?}", start[i])) {
+            return Err(refusal_at(
+                path,
+                &text,
+                &format!("free[{i}].field"),
+                format!("free[{i}].field: {}", e.0),
+            ));
         }
     }
     if let Err(e) = c.apply_checked(&start) {
@@ -201,15 +202,22 @@ pub fn load_calibration(path: &Path, spec_path: &Path) -> Result<Calibration> {
     Ok(c)
 }
 
+/// An error in the calibration file `path` (text `text`) at `field`.
+fn refusal_at(path: &Path, text: &str, field: &str, message: String) -> Error {
+    let p = crate::scenario::locate::FieldPositions::scan(text).find(field);
+    Error::Scenario(ScenarioError::at(path, p.line, p.col, message))
+}
+
 /// The calibration file's own values: the free parameters and their
 /// bounds, the weights, the horizon and the evaluation budget.
 fn check_file(path: &Path, text: &str, file: &CalibrationFile) -> Result<()> {
-    let located =
-        |line, col, message: String| Error::Scenario(ScenarioError::at(path, line, col, message));
-    let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(text).find(p);
     if file.free.is_empty() {
-        let p = pos("free");
-        return Err(located(p.line, p.col, "free lists no parameter".into()));
+        return Err(refusal_at(
+            path,
+            text,
+            "free",
+            "free lists no parameter".into(),
+        ));
     }
     for (i, f) in file.free.iter().enumerate() {
         // The optimiser moves each value scaled to [0, 1] by its bounds:
@@ -219,11 +227,7 @@ fn check_file(path: &Path, text: &str, file: &CalibrationFile) -> Result<()> {
         let span = f.max - f.min;
         let back = f.min + (start - f.min) / span * span;
         if span.is_finite() && (back - start).abs() > 1e-6 * start.abs() {
-            let p = pos(&format!("free[{i}]"));
-            return Err(located(
-                p.line,
-                p.col,
-                format!(
+            return Err(refusal_at(path, text, &format!("free[{i}]"),                 format!(
                     "free[{i}] ({}): the bounds [{}, {}] are too far apart for the start {start} (the optimiser scales the value to [0, 1] by its bounds)",
                     f.field, f.min, f.max
                 ),
@@ -232,10 +236,10 @@ fn check_file(path: &Path, text: &str, file: &CalibrationFile) -> Result<()> {
         if !(f.min.is_finite() && f.max.is_finite() && span.is_finite() && f.min < f.max)
             || f.start.is_some_and(|s| !(f.min..=f.max).contains(&s))
         {
-            let p = pos(&format!("free[{i}]"));
-            return Err(located(
-                p.line,
-                p.col,
+            return Err(refusal_at(
+                path,
+                text,
+                &format!("free[{i}]"),
                 format!(
                     "free[{i}] ({}): need finite min < max and start within them",
                     f.field
@@ -254,37 +258,37 @@ fn check_file(path: &Path, text: &str, file: &CalibrationFile) -> Result<()> {
         ),
     ] {
         if !(v.is_finite() && v >= 0.0) {
-            let p = pos(name);
-            return Err(located(
-                p.line,
-                p.col,
+            return Err(refusal_at(
+                path,
+                text,
+                name,
                 format!("{name} = {v} is outside its valid range [0, inf)"),
             ));
         }
     }
     if file.weights.lateral_velocity_mps > 0.0 && file.horizon_s.is_none() {
-        let p = pos("weights.lateral_velocity_mps");
-        return Err(located(
-            p.line,
-            p.col,
+        return Err(refusal_at(
+            path,
+            text,
+            "weights.lateral_velocity_mps",
             "weights.lateral_velocity_mps is scored over horizons only: give horizon_s too".into(),
         ));
     }
     if let Some(h) = file.horizon_s {
         if !(h.is_finite() && h > 0.0 && h <= 3600.0) {
-            let p = pos("horizon_s");
-            return Err(located(
-                p.line,
-                p.col,
+            return Err(refusal_at(
+                path,
+                text,
+                "horizon_s",
                 format!("horizon_s = {h} is outside its valid range (0, 3600] s"),
             ));
         }
     }
     if !(1..=MAX_EVALUATIONS).contains(&file.max_evaluations) {
-        let p = pos("max_evaluations");
-        return Err(located(
-            p.line,
-            p.col,
+        return Err(refusal_at(
+            path,
+            text,
+            "max_evaluations",
             format!(
                 "max_evaluations = {} is outside its valid range [1, {MAX_EVALUATIONS}]",
                 file.max_evaluations
@@ -297,9 +301,6 @@ fn check_file(path: &Path, text: &str, file: &CalibrationFile) -> Result<()> {
 /// The refusal `e` of the starting values `start` of calibration `c` (read
 /// from `path`, text `text`), located where the fault is.
 fn start_refusal(path: &Path, text: &str, c: &Calibration, start: &[f64], e: Refusal) -> Error {
-    let located =
-        |line, col, message: String| Error::Scenario(ScenarioError::at(path, line, col, message));
-    let pos = |p: &str| crate::scenario::locate::FieldPositions::scan(text).find(p);
     let free_at = |field: Option<&str>| {
         c.file
             .free
@@ -310,10 +311,10 @@ fn start_refusal(path: &Path, text: &str, c: &Calibration, start: &[f64], e: Ref
         // The starting value of a free field is out of its range.
         Refusal::Scenario(e) | Refusal::Spec(e) if free_at(e.field.as_deref()).is_some() => {
             let i = free_at(e.field.as_deref()).expect("found");
-            let p = pos(&format!("free[{i}]"));
-            located(
-                p.line,
-                p.col,
+            refusal_at(
+                path,
+                text,
+                &format!("free[{i}]"),
                 format!(
                     "free[{i}] ({}) starting at {}: {}",
                     c.file.free[i].field, start[i], e.message
@@ -333,20 +334,18 @@ fn start_refusal(path: &Path, text: &str, c: &Calibration, start: &[f64], e: Ref
                     ..own
                 }),
                 // The starting values together break another field.
-                Ok(_) => {
-                    let p = pos("free");
-                    located(
-                        p.line,
-                        p.col,
-                        format!(
-                            "the starting values {start:?} make {} invalid: {}:{}: {}",
-                            c.scenario_path.display(),
-                            e.line,
-                            e.col,
-                            e.message
-                        ),
-                    )
-                }
+                Ok(_) => refusal_at(
+                    path,
+                    text,
+                    "free",
+                    format!(
+                        "the starting values {start:?} make {} invalid: {}:{}: {}",
+                        c.scenario_path.display(),
+                        e.line,
+                        e.col,
+                        e.message
+                    ),
+                ),
             }
         }
         Refusal::Other(e) => e.context(path.display().to_string()),
@@ -618,7 +617,7 @@ fn horizon_scores_of(
         .map(|plan| {
             let mut scores = Vec::new();
             // The candidate's speed floor, the log read as it was read.
-            let finder = super::stream::WindowFinder::new(h, spec.file.min_speed_mps);
+            let finder = super::horizon::WindowFinder::new(h, spec.file.min_speed_mps);
             super::stream::for_each_window_batch(
                 plan,
                 read,
@@ -794,7 +793,7 @@ pub fn calibrate_plans(
     let r0 = problem.residuals(&runs);
     let cost: f64 = r0.iter().map(|x| x * x).sum();
     let (std_errors, correlation) = covariance(&problem, &u_best, &r0, cost);
-    let (_, spec) = c.apply(&values)?;
+    let (scenario, spec) = c.apply(&values)?;
     let (plans, read, reference_now) = if c.reads_logs() {
         let (p, r) = replan(plans, &spec, reference, c.moves_reference())?;
         (p, &spec, r)
@@ -803,13 +802,10 @@ pub fn calibrate_plans(
     };
     // Per log, its mismatch: over horizons, all of its horizons together.
     let runs = match c.file.horizon_s {
-        Some(h) => {
-            let (scenario, _) = c.apply(&values)?;
-            horizon_scores_of(&scenario, &spec, read, &plans, reference_now, h)?
-                .iter()
-                .map(|s| (super::horizon::mismatch(s), None))
-                .collect()
-        }
+        Some(h) => horizon_scores_of(&scenario, &spec, read, &plans, reference_now, h)?
+            .iter()
+            .map(|s| (super::horizon::mismatch(s), None))
+            .collect(),
         None => runs,
     };
     let (fits, k, speed_linear_k) = log_statistics(&plans, &runs, &spec, read, reference_now)?;

@@ -92,16 +92,48 @@ pub(crate) fn each_inside<T>(
     edge_s: f64,
     mut each: impl FnMut(T),
 ) {
-    let mut edges: Option<InsideEdges<T>> = None;
-    let mut last_s = f64::NAN;
+    let mut inside = EachInside::new(edge_s);
     for (t, item) in items {
-        let q = edges.get_or_insert_with(|| InsideEdges::new(t, edge_s));
-        q.offer(t, item, &mut each);
-        q.seen(t, &mut each);
-        last_s = t;
+        inside.push(t, item, &mut each);
     }
-    if let Some(mut q) = edges {
-        q.end(last_s, each);
+    inside.finish(each);
+}
+
+/// [`each_inside`] pushed one log sample at a time, for a log that
+/// streams through a callback: every sample carries an item, the first
+/// sets the start, the last the end.
+pub(crate) struct EachInside<T> {
+    edge_s: f64,
+    edges: Option<InsideEdges<T>>,
+    last_s: f64,
+}
+
+impl<T> EachInside<T> {
+    pub fn new(edge_s: f64) -> Self {
+        Self {
+            edge_s,
+            edges: None,
+            last_s: f64::NAN,
+        }
+    }
+
+    /// The log's next sample, at `t_s`, with its item; the items now known
+    /// to be inside go to `each`.
+    pub fn push(&mut self, t_s: f64, item: T, mut each: impl FnMut(T)) {
+        let edge_s = self.edge_s;
+        let q = self
+            .edges
+            .get_or_insert_with(|| InsideEdges::new(t_s, edge_s));
+        q.offer(t_s, item, &mut each);
+        q.seen(t_s, &mut each);
+        self.last_s = t_s;
+    }
+
+    /// The log has ended: the items inside go to `each`, the rest are dropped.
+    pub fn finish(self, each: impl FnMut(T)) {
+        if let Some(mut q) = self.edges {
+            q.end(self.last_s, each);
+        }
     }
 }
 

@@ -202,22 +202,58 @@ pub struct Window {
 }
 
 /// The horizons of `log` of length `horizon_s` (s), consecutive, each
-/// starting faster than `min_speed_mps`.
+/// ending at the first sample at least H after its start (less 1 ns for
+/// the times' rounding) and starting faster than `min_speed_mps`.
 pub fn windows(log: &MeasuredLog, horizon_s: f64, min_speed_mps: f64) -> Vec<Window> {
-    let s = &log.samples;
-    let mut out = Vec::new();
-    let mut start = 0;
-    while start < s.len() {
-        let t_end = s[start].sample.t_s + horizon_s;
-        let Some(end) = (start + 1..s.len()).find(|&j| s[j].sample.t_s >= t_end - 1e-9) else {
-            break;
-        };
-        if s[start].sample.kin.v_mps.abs() > min_speed_mps {
-            out.push(Window { start, end });
+    let mut finder = WindowFinder::new(horizon_s, min_speed_mps);
+    log.samples
+        .iter()
+        .enumerate()
+        .filter_map(|(i, e)| finder.push(i, e.sample.t_s, e.sample.kin.v_mps))
+        .filter_map(|(w, kept)| kept.then_some(w))
+        .collect()
+}
+
+/// Finds a log's horizons as its samples arrive, by the rule of
+/// [`windows`]: consecutive, each ending at the first sample at least H
+/// after its start, kept where its start is faster than the speed floor.
+#[derive(Debug, Clone)]
+pub struct WindowFinder {
+    horizon_s: f64,
+    min_speed_mps: f64,
+    /// Index, time and speed of the current window's start.
+    start: Option<(usize, f64, f64)>,
+}
+
+impl WindowFinder {
+    /// Windows of `horizon_s` (s) starting faster than `min_speed_mps`.
+    pub fn new(horizon_s: f64, min_speed_mps: f64) -> Self {
+        Self {
+            horizon_s,
+            min_speed_mps,
+            start: None,
         }
-        start = end;
     }
-    out
+
+    /// Sample `index` (the next in order) at `t_s` with speed `v_mps`:
+    /// the window it closes, if any, and whether that window is kept.
+    pub fn push(&mut self, index: usize, t_s: f64, v_mps: f64) -> Option<(Window, bool)> {
+        let Some((start, t0, v0)) = self.start else {
+            self.start = Some((index, t_s, v_mps));
+            return None;
+        };
+        if t_s < t0 + self.horizon_s - 1e-9 {
+            return None;
+        }
+        self.start = Some((index, t_s, v_mps));
+        let w = Window { start, end: index };
+        Some((w, v0.abs() > self.min_speed_mps))
+    }
+
+    /// Start (index, time) of the window being collected.
+    pub fn current_start(&self) -> Option<(usize, f64)> {
+        self.start.map(|(i, t, _)| (i, t))
+    }
 }
 
 /// Seconds of log before a horizon's start that its steering profile

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use super::drive::{compare_with, LateralPoint};
-use super::edges::{each_inside, InsideEdges};
+use super::edges::{each_inside, EachInside};
 use super::horizon::{
     history_s, lateral_velocity_mps, logged_lateral_mps, median_p95, model_position_error_m,
     score_physics, velocity_point_x_m, window_scenario, windows, PercentageLaw, SlipLaw, Window,
@@ -247,12 +247,14 @@ struct Laws {
     speed: Option<PercentageLaw>,
 }
 
-/// The models' scores over a log: ideal, percentage, speed-linear.
-fn law_list(laws: &Laws) -> [Option<&dyn SlipLaw>; 3] {
+/// The paper's models scored over a log, in order: ideal (no slip law),
+/// percentage, speed-linear; `None` where the scenario has no such law,
+/// so that no model is scored that the prediction does not report.
+fn law_list(laws: &Laws) -> [Option<Option<&dyn SlipLaw>>; 3] {
     [
-        None,
-        laws.percentage.as_ref().map(|l| l as &dyn SlipLaw),
-        laws.speed.as_ref().map(|l| l as &dyn SlipLaw),
+        Some(None),
+        laws.percentage.as_ref().map(|l| Some(l as &dyn SlipLaw)),
+        laws.speed.as_ref().map(|l| Some(l as &dyn SlipLaw)),
     ]
 }
 
@@ -281,28 +283,23 @@ fn predict_streamed(
     let mut paths = PathSums::new(geometry, k.k_alpha, k.k_beta);
     let list = law_list(laws);
     let edge = spec.edge_s();
-    let mut sums: Vec<LawSums> = list
+    let mut sums: Vec<Option<LawSums>> = list
         .iter()
-        .map(|&law| LawSums::new(&geometry, spec, law))
+        .map(|model| model.map(|law| LawSums::new(&geometry, spec, law)))
         .collect();
     // The models' rates are scored `edge` inside both ends of the log.
-    let mut edges: Option<InsideEdges<crate::log::Estimated>> = None;
+    let mut inside = EachInside::new(edge);
     let mut add = |e: crate::log::Estimated| {
-        for s in &mut sums {
+        for s in sums.iter_mut().flatten() {
             s.add(&e);
         }
     };
-    let last_s = stream::for_each_planned(plan, spec, reference, |e| {
+    stream::for_each_planned(plan, spec, reference, |e| {
         paths.push(&e.sample)?;
-        let t = e.sample.t_s;
-        let q = edges.get_or_insert_with(|| InsideEdges::new(t, edge));
-        q.offer(t, *e, &mut add);
-        q.seen(t, &mut add);
+        inside.push(e.sample.t_s, *e, &mut add);
         Ok(())
     })?;
-    if let Some(mut q) = edges {
-        q.end(last_s, add);
-    }
+    inside.finish(add);
     let (kinematic_path, percentage_path) = paths.finish()?;
     let horizons = options
         .horizons_s
@@ -330,9 +327,9 @@ fn predict_streamed(
         rms_lateral_velocity_error_mps: b.rms_lateral_velocity_mps,
         horizons: at(1),
     });
-    let score = |i: usize| sums[i].finish(at(2 + i));
-    let kinematic = score(0);
-    let percentage = laws.percentage.map(|_| score(1));
+    let score = |i: usize| sums[i].as_ref().map(|s| s.finish(at(2 + i)));
+    let kinematic = score(0).expect("the ideal model is always scored");
+    let percentage = score(1);
     Ok(Prediction {
         log: plan.name.clone(),
         rms_path_error_m: open.rms_path_m,
@@ -347,14 +344,14 @@ fn predict_streamed(
         physics,
         kinematic,
         percentage,
-        percentage_speed: laws.speed.map(|_| score(2)),
+        percentage_speed: score(2),
         single_track,
     })
 }
 
 /// The median and 95th percentile of each model's position errors at the
 /// ends of the horizons of `horizon_s`, streamed: [physics, baseline,
-/// then the models of `laws` in order].
+/// then the models of `laws` in order] (none for a model `laws` lacks).
 fn horizon_errors_streamed(
     scenario: &Scenario,
     baseline: Option<&Scenario>,
@@ -362,7 +359,7 @@ fn horizon_errors_streamed(
     spec: &LogSpec,
     reference: ReferenceEstimate,
     horizon_s: f64,
-    laws: &[Option<&dyn SlipLaw>; 3],
+    laws: &[Option<Option<&dyn SlipLaw>>; 3],
 ) -> Result<Vec<Option<HorizonErrors>>> {
     let geometry = spec.geometry();
     let mut errors: Vec<Vec<f64>> = vec![Vec::new(); 2 + laws.len()];
@@ -372,7 +369,7 @@ fn horizon_errors_streamed(
         plan,
         spec,
         reference,
-        stream::WindowFinder::new(horizon_s, spec.file.min_speed_mps),
+        super::horizon::WindowFinder::new(horizon_s, spec.file.min_speed_mps),
         history,
         batch,
         |log, ws| {
@@ -380,7 +377,8 @@ fn horizon_errors_streamed(
             if let Some(b) = baseline {
                 errors[1].extend(horizon_errors(b, log, spec, ws)?);
             }
-            for (i, &law) in laws.iter().enumerate() {
+            for (i, law) in laws.iter().enumerate() {
+                let Some(law) = *law else { continue };
                 let e = ws
                     .iter()
                     .filter_map(|&w| model_position_error_m(&geometry, log, w, law));

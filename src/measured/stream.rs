@@ -14,7 +14,7 @@
 //!   logs share a rapier batch, each read on a thread of its own and
 //!   handed over in chunks of [`CHUNK`] rows through a channel of two.
 //! * **Horizons** ([`for_each_window_batch`]): the windows are found as
-//!   the rows arrive ([`WindowFinder`], the rule of `horizon::windows`),
+//!   the rows arrive (`horizon::WindowFinder`, the rule of `horizon::windows`),
 //!   and each batch of them is handed on with the rows it needs (its span
 //!   and the steering history before it) as a small log of its own; the
 //!   rows before the next window's history are dropped.
@@ -32,7 +32,7 @@
 use std::collections::VecDeque;
 
 use super::drive::{driven_head, out_of_range, Commands, LateralPoint, Mismatch, MismatchSums};
-use super::horizon::Window;
+use super::horizon::{Window, WindowFinder};
 use super::{LogPlan, MeasuredLog, ReferenceEstimate};
 use crate::log::{for_each_sample, Estimated, LogSpec};
 use crate::physics::world::{Batch, Diverged};
@@ -133,8 +133,6 @@ struct Slot {
     steps: u64,
     stride: u64,
     dt_s: f64,
-    /// Time of the log's latest sample (s).
-    latest_s: f64,
     /// Time of the last sample fed (s); +∞ once the log has ended.
     fed_s: f64,
     /// Log samples waiting for the run sample at or after them.
@@ -166,7 +164,6 @@ impl Slot {
                         self.command.speed_point(&e).1,
                     );
                     self.fed_s = t;
-                    self.latest_s = t;
                     self.sums.seen(t);
                     self.pending.push_back(e);
                 }
@@ -178,10 +175,11 @@ impl Slot {
     /// The log has ended at its latest sample: the run's length and steady
     /// part follow (as `drive::driven` sets them from the log's last sample).
     fn ended(&mut self) {
+        let latest_s = self.fed_s;
         self.fed_s = f64::INFINITY;
-        let end = self.latest_s.max(0.1);
+        let end = latest_s.max(0.1);
         self.steps = crate::scenario::steps_for(end, self.dt_s);
-        self.sums.end(self.latest_s);
+        self.sums.end(latest_s);
         if let Some(p) = &mut self.per {
             p.steady_after_s = p.steady_after_s.min(end);
         }
@@ -216,7 +214,9 @@ impl Slot {
         }
         Ok((
             self.sums.finish(),
-            self.per.take().and_then(SteadyPer::finish),
+            self.per
+                .take()
+                .and_then(|p| p.finish([self.before, self.last])),
         ))
     }
 }
@@ -234,8 +234,6 @@ pub struct SteadyPer {
     /// Where the run's steady part starts (s): `from_s`, or earlier where
     /// the log ended before it (then only the run's last samples count).
     steady_after_s: f64,
-    /// The run's last two samples.
-    tail: VecDeque<Sample>,
 }
 
 impl SteadyPer {
@@ -251,16 +249,11 @@ impl SteadyPer {
             )),
             from_s: steady_after_s,
             steady_after_s,
-            tail: VecDeque::with_capacity(3),
         }
     }
 
     /// Sample `s` of the run (those before the steady part are skipped).
     pub fn push(&mut self, s: &Sample) {
-        self.tail.push_back(*s);
-        if self.tail.len() > 2 {
-            self.tail.pop_front();
-        }
         if s.t_s < self.from_s {
             return;
         }
@@ -271,14 +264,19 @@ impl SteadyPer {
         }
     }
 
-    /// The PER, 1 − R_measured / R_ideal.
-    pub fn finish(self) -> Option<f64> {
+    /// The PER, 1 − R_measured / R_ideal; `last_two` are the run's last
+    /// two samples pushed (the one before the last, the last).
+    pub fn finish(self, last_two: [Option<Sample>; 2]) -> Option<f64> {
         let analyser = if self.steady_after_s < self.from_s {
             // The steady part moved to the log's end, after the run's
             // samples that the analyser skipped: its last samples only.
             let mut a =
                 crate::analysis::Analyser::new(self.geometry, self.steady_after_s, None, None);
-            for s in self.tail.iter().filter(|s| s.t_s >= self.steady_after_s) {
+            for s in last_two
+                .iter()
+                .flatten()
+                .filter(|s| s.t_s >= self.steady_after_s)
+            {
                 a.push(s, false).ok()?;
             }
             a
@@ -355,7 +353,6 @@ pub fn open_loop_batch(
                 steps: 0,
                 stride: 1,
                 dt_s: settings.dt_s,
-                latest_s: 0.0,
                 fed_s: f64::INFINITY,
                 pending: VecDeque::new(),
                 before: None,
@@ -370,7 +367,6 @@ pub fn open_loop_batch(
                     slot.steps = u64::MAX;
                     slot.stride = st.scenario.output_stride();
                     slot.fed_s = t0;
-                    slot.latest_s = t0;
                     slot.pending.push_back(st.first);
                     slot.sums = MismatchSums::new(t0, edge, lateral);
                     slot.per = with_per.then(|| SteadyPer::new(geometry, plan.steady_after_s));
@@ -473,49 +469,6 @@ fn start(base: &Scenario, plan: &LogPlan, pull: &mut Pull, command: Commands) ->
             }
             Err(out_of_range(plan, first.line, Some(last), v))
         }
-    }
-}
-
-/// Finds a log's horizons as its samples arrive, by the rule of
-/// `horizon::windows`: consecutive, each ending at the first sample at
-/// least H after its start, kept where its start is faster than the speed
-/// floor.
-#[derive(Debug, Clone)]
-pub struct WindowFinder {
-    horizon_s: f64,
-    min_speed_mps: f64,
-    /// Index, time and speed of the current window's start.
-    start: Option<(usize, f64, f64)>,
-}
-
-impl WindowFinder {
-    /// Windows of `horizon_s` (s) starting faster than `min_speed_mps`.
-    pub fn new(horizon_s: f64, min_speed_mps: f64) -> Self {
-        Self {
-            horizon_s,
-            min_speed_mps,
-            start: None,
-        }
-    }
-
-    /// Sample `index` (the next in order) at `t_s` with speed `v_mps`:
-    /// the window it closes, if any, and whether that window is kept.
-    pub fn push(&mut self, index: usize, t_s: f64, v_mps: f64) -> Option<(Window, bool)> {
-        let Some((start, t0, v0)) = self.start else {
-            self.start = Some((index, t_s, v_mps));
-            return None;
-        };
-        if t_s < t0 + self.horizon_s - 1e-9 {
-            return None;
-        }
-        self.start = Some((index, t_s, v_mps));
-        let w = Window { start, end: index };
-        Some((w, v0.abs() > self.min_speed_mps))
-    }
-
-    /// Start (index, time) of the window being collected.
-    pub fn current_start(&self) -> Option<(usize, f64)> {
-        self.start.map(|(i, t, _)| (i, t))
     }
 }
 

@@ -80,8 +80,6 @@ pub struct Vehicle {
     /// Steering actuator angle (rad) and rate (rad/s).
     gamma_rad: f64,
     gamma_rate_radps: f64,
-    /// The articulation motor's target (rad), as last set (RS only).
-    motor_gamma_rad: f64,
     /// The previous step's forces, for the load transfer.
     transfer: LoadTransfer,
     /// Each wheel's memory (relaxation), fl, fr, rl, rr.
@@ -183,8 +181,6 @@ impl Vehicle {
             speed,
             controller,
             gamma_rad: init.gamma_rad,
-            // `spawn` built the joint with this target.
-            motor_gamma_rad: init.gamma_rad,
             gamma_rate_radps: 0.0,
             transfer: LoadTransfer::default(),
             steer_gamma_rad: f64::NAN,
@@ -379,6 +375,9 @@ impl Vehicle {
         self.gamma_rate_radps = delta / self.dt_s;
         // The actuator reaches the new angle over this step; the step sees its mean.
         let gamma_step = self.gamma_rad + delta / 2.0;
+        // The articulation motor's target, as last set (`spawn` built the
+        // joint with the initial γ).
+        let motor_gamma_rad = self.gamma_rad;
         self.gamma_rad += delta;
         if let (
             Some(j),
@@ -391,8 +390,7 @@ impl Vehicle {
             // mutably as changed, and relinks it in its islands and wakes
             // its bodies at the next step (setting the same target again
             // changes nothing else).
-            if self.motor_gamma_rad != self.gamma_rad {
-                self.motor_gamma_rad = self.gamma_rad;
+            if motor_gamma_rad != self.gamma_rad {
                 if let Some(joint) = joints.get_mut(j, true) {
                     joint.data.set_motor_position(
                         JointAxis::AngX,

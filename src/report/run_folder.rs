@@ -224,27 +224,20 @@ fn errors_chart(samples: &[Sample], a: &Analysis) -> Chart {
 
 /// The slip percentages α/γ and β/γ over time (where |γ| > 0.01°).
 fn k_chart(samples: &[Sample]) -> Chart {
+    let over_gamma = |slip_rad: fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        samples
+            .iter()
+            .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
+            .map(|x| (x.t_s, slip_rad(x) / x.kin.gamma_rad))
+            .collect()
+    };
     Chart {
         title: "slip percentages k = slip / γ over time".into(),
         x_label: "t (s)".into(),
         y_label: "k (fraction of γ)".into(),
         series: vec![
-            Series::new(
-                "kα = α/γ",
-                samples
-                    .iter()
-                    .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
-                    .map(|x| (x.t_s, x.kin.alpha_rad / x.kin.gamma_rad))
-                    .collect(),
-            ),
-            Series::new(
-                "kβ = β/γ",
-                samples
-                    .iter()
-                    .filter(|x| x.kin.gamma_rad.abs() > 0.01f64.to_radians())
-                    .map(|x| (x.t_s, x.kin.beta_rad / x.kin.gamma_rad))
-                    .collect(),
-            ),
+            Series::new("kα = α/γ", over_gamma(|x| x.kin.alpha_rad)),
+            Series::new("kβ = β/γ", over_gamma(|x| x.kin.beta_rad)),
         ],
         ..Default::default()
     }

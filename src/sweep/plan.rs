@@ -287,19 +287,16 @@ fn random_runs(
         let mut labels = Vec::new();
         let mut edits = Vec::new();
         for (k, axis) in axes.iter().enumerate() {
+            let drawn;
             let c = match axis.values {
-                AxisValues::Uniform(lo, hi) => Choice::Number(lo + (hi - lo) * rng.random::<f64>()),
-                _ => {
-                    let i = rng.random_range(0..axes_choices[k].len());
-                    match &axes_choices[k][i] {
-                        Choice::Number(x) => Choice::Number(*x),
-                        Choice::Text(t) => Choice::Text(t.clone()),
-                        Choice::Variant(n, e) => Choice::Variant(n.clone(), e.clone()),
-                    }
+                AxisValues::Uniform(lo, hi) => {
+                    drawn = Choice::Number(lo + (hi - lo) * rng.random::<f64>());
+                    &drawn
                 }
+                _ => &axes_choices[k][rng.random_range(0..axes_choices[k].len())],
             };
             labels.push(c.label());
-            edits.extend(edits_of(axis, &c));
+            edits.extend(edits_of(axis, c));
         }
         runs.push(RunSpec {
             index,

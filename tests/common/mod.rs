@@ -213,8 +213,8 @@ pub fn log_from_trace(trace_csv: &str, rate_hz: f64, sigma_m: f64, sigma_deg: f6
 }
 
 /// Peak resident memory (kB) of the process `command` starts, sampled from
-/// /proc every 20 ms until it exits (stdout discarded); panics if it fails.
-pub fn peak_rss_kb(mut command: std::process::Command) -> u64 {
+/// /proc every `every` until it exits (stdout discarded); panics if it fails.
+pub fn peak_rss_kb(mut command: std::process::Command, every: std::time::Duration) -> u64 {
     let mut child = command.stdout(std::process::Stdio::null()).spawn().unwrap();
     let status_path = format!("/proc/{}/status", child.id());
     let mut peak = 0;
@@ -233,6 +233,6 @@ pub fn peak_rss_kb(mut command: std::process::Command) -> u64 {
             assert!(status.success(), "{command:?} failed");
             return peak;
         }
-        std::thread::sleep(std::time::Duration::from_millis(20));
+        std::thread::sleep(every);
     }
 }

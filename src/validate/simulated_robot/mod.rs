@@ -732,22 +732,27 @@ pub fn render(f: &Findings) -> Result<String> {
 
 const FULL_ONLY: &str = "(full size only)";
 
+/// The winner's placeholders, which [`render_winner`] fills.
+const WINNER_KEYS: [&str; 4] = [
+    "winner_table",
+    "winner_cost",
+    "winner_summary",
+    "calibrated_family",
+];
+
+/// What a placeholder of the families' study reads when it did not run.
+const NOT_CALIBRATED: &str = "(not calibrated: run `cosim validate --calibrate-families`)";
+
 fn render_families(mut fill: Fill, f: &Findings) -> Fill {
     let Some(rows) = &f.families else {
-        for k in [
+        let ranking = [
             "families_table",
             "winner_family",
             "winner_held_out",
             "runner_up",
-            "winner_table",
-            "winner_cost",
-            "winner_summary",
-            "calibrated_family",
-        ] {
-            fill.insert(
-                k,
-                "(not calibrated: run `cosim validate --calibrate-families`)",
-            );
+        ];
+        for k in ranking.into_iter().chain(WINNER_KEYS) {
+            fill.insert(k, NOT_CALIBRATED);
         }
         return fill;
     };
@@ -772,16 +777,8 @@ fn render_families(mut fill: Fill, f: &Findings) -> Fill {
     match &f.winner {
         Some(w) => render_winner(&mut fill, w),
         None => {
-            for k in [
-                "winner_table",
-                "winner_cost",
-                "winner_summary",
-                "calibrated_family",
-            ] {
-                fill.insert(
-                    k,
-                    "(not calibrated: run `cosim validate --calibrate-families`)",
-                );
+            for k in WINNER_KEYS {
+                fill.insert(k, NOT_CALIBRATED);
             }
         }
     }
